@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(dgkit VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DGKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DGKIT_BUILD_TESTS "Build the tests" ON)
+option(DGKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+set(DGKIT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Real data recorded by others (see its README); missing sets are skipped with a message")
+
+add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+if(DGKIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Dependencies point downwards only (docs/../shared/DESIGN.md): common <- hal <- firmware; common <- ground; common <- tools.
+add_subdirectory(common)
+add_subdirectory(hal)
+add_subdirectory(firmware)
+add_subdirectory(ground)
+add_subdirectory(tools)
+
+if(DGKIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# firmware/: dglogd, the onboard logger (issue 4).

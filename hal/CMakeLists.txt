@@ -1,0 +1,1 @@
+# hal/: device interfaces, real backends and simulated/replay backends (issue 4).

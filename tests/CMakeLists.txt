@@ -1,0 +1,32 @@
+include(GoogleTest)
+
+# dgkit_add_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit|integration|realdata|slow)
+# Builds one GoogleTest executable and registers each TEST with CTest under the labels.
+# Tests find the real data through DGKIT_DATA_DIR and the source tree through DGKIT_SOURCE_DIR.
+function(dgkit_add_test)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${T_NAME} PRIVATE DGKIT_DATA_DIR="${DGKIT_DATA_DIR}"
+                                               DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               DGKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+dgkit_add_test(NAME common_time_test SOURCES common/time_test.cpp LIBS dgkit::common LABELS unit)
+dgkit_add_test(NAME common_bytes_test SOURCES common/bytes_test.cpp LIBS dgkit::common LABELS unit)
+
+# Areas register their own tests in fragments.
+include(${CMAKE_CURRENT_SOURCE_DIR}/common/log.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/common/ubx.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/common/imu.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/ground/ground.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/dgsim/dgsim.cmake OPTIONAL)
+if(DGKIT_BUILD_BENCHMARKS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/bench/bench.cmake OPTIONAL)
+endif()
