@@ -1,1 +1,5 @@
 # hal/: device interfaces, real backends and simulated/replay backends (issue 4).
+add_library(dgkit_hal STATIC src/real_clock.cpp src/termios_stream.cpp)
+add_library(dgkit::hal ALIAS dgkit_hal)
+target_include_directories(dgkit_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(dgkit_hal PUBLIC dgkit::common)
