@@ -1,1 +1,2 @@
 dgkit_add_test(NAME hal_termios_stream_test SOURCES hal/termios_stream_test.cpp LIBS dgkit::hal util LABELS unit)
+dgkit_add_test(NAME hal_device_backends_test SOURCES hal/device_backends_test.cpp LIBS dgkit::hal LABELS unit)
