@@ -497,8 +497,14 @@ Result<Layout> ParseLayout(std::string_view json_text, std::string_view source_n
   try {
     root = json::parse(json_text.begin(), json_text.end());
   } catch (const json::parse_error& e) {
+    // what() is "[json.exception.parse_error.101] parse error at line L, column C: ..."; keep the
+    // readable part.
+    std::string what = e.what();
+    if (const size_t b = what.find("] "); what.rfind("[json.exception", 0) == 0 && b != what.npos) {
+      what = what.substr(b + 2);
+    }
     return Status::Error(std::string(source_name) + ": invalid JSON at byte " +
-                         std::to_string(e.byte) + ": " + e.what());
+                         std::to_string(e.byte) + ": " + what);
   }
   if (!root.is_object()) return p.Error("(root)", "expected an object");
   if (Status st = p.OnlyKeys(root, "",
