@@ -248,7 +248,7 @@ SampleWords EncodeSample(const Adis16488Sample& s) {
 std::array<uint8_t, kSampleByteCount> SampleWordsToBytes(const SampleWords& words) {
   std::array<uint8_t, kSampleByteCount> b{};
   for (size_t i = 0; i < kSampleWordCount; ++i)
-    bytes::StoreBE<uint16_t>(b.data() + 2 * i, words[i]);
+    bytes::StoreLE<uint16_t>(b.data() + 2 * i, words[i]);
   return b;
 }
 
@@ -258,7 +258,7 @@ Result<SampleWords> SampleWordsFromBytes(std::span<const uint8_t> b) {
                          " bytes, expected " + std::to_string(kSampleByteCount));
   }
   SampleWords w{};
-  for (size_t i = 0; i < kSampleWordCount; ++i) w[i] = bytes::LoadBE<uint16_t>(b.data() + 2 * i);
+  for (size_t i = 0; i < kSampleWordCount; ++i) w[i] = bytes::LoadLE<uint16_t>(b.data() + 2 * i);
   return w;
 }
 

@@ -285,14 +285,15 @@ TEST(Adis16488Sample, EncodeSaturatesAndRejectsNaN) {
   EXPECT_EQ(w[word::kTempOut], 0x7FFF);
 }
 
-TEST(Adis16488Sample, PayloadBytesAreBigEndianWords) {
+TEST(Adis16488Sample, PayloadBytesAreLittleEndianWords) {
+  // docs/log-format.md §6.1: register words are stored little-endian in imu_raw records.
   SampleWords w{};
   for (size_t i = 0; i < w.size(); ++i) w[i] = static_cast<uint16_t>(0x0100 * i + 0xA0 + i);
   const auto b = SampleWordsToBytes(w);
-  EXPECT_EQ(b[0], 0x00);
-  EXPECT_EQ(b[1], 0xA0);
-  EXPECT_EQ(b[2], 0x01);
-  EXPECT_EQ(b[3], 0xA1);
+  EXPECT_EQ(b[0], 0xA0);
+  EXPECT_EQ(b[1], 0x00);
+  EXPECT_EQ(b[2], 0xA1);
+  EXPECT_EQ(b[3], 0x01);
   auto back = SampleWordsFromBytes(b);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(*back, w);

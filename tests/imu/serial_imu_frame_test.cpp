@@ -403,6 +403,39 @@ INSTANTIATE_TEST_SUITE_P(AllKindsBothOrders, SynthLayoutTest,
                            return n;
                          });
 
+TEST_P(SynthLayoutTest, HostileBytesKeepTheAccountingExact) {
+  // Random streams rich in sync bytes: no crash, every emitted frame decodes, and every byte is
+  // accounted for exactly once.
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<uint8_t> stream(1 + rng() % 5000);
+    for (auto& b : stream) {
+      const unsigned r = rng() % 8;
+      b = r < 3 ? kSynthSync[r] : static_cast<uint8_t>(rng());
+    }
+    Framer framer(layout_);
+    size_t pos = 0;
+    while (pos < stream.size()) {
+      const size_t len = std::min<size_t>(1 + rng() % 100, stream.size() - pos);
+      framer.Push(std::span<const uint8_t>(stream).subspan(pos, len), [&](const FrameView& fv) {
+        ASSERT_EQ(fv.bytes.size(), layout_.frame_length);
+        EXPECT_TRUE(std::equal(fv.bytes.begin(), fv.bytes.end(),
+                               stream.begin() + static_cast<std::ptrdiff_t>(fv.stream_offset)));
+        auto d = DecodeFrame(layout_, fv.bytes);
+        // A random f32/f64 may be NaN/Inf; DecodeFrame must then say so, never return it.
+        if (!d.ok()) {
+          EXPECT_NE(d.message().find("not a finite number"), std::string::npos);
+        }
+      });
+      pos += len;
+    }
+    framer.Finish();
+    const auto& k = framer.counters();
+    EXPECT_EQ(k.bytes, stream.size());
+    EXPECT_EQ(k.frames * layout_.frame_length + k.garbage_bytes + k.truncated_tail_bytes, k.bytes);
+  }
+}
+
 TEST(SerialImuEncode, RoundsAndSaturates) {
   auto l = ParseLayout(SynthLayoutJson("crc32", "little").dump(), "synthetic.json");
   ASSERT_TRUE(l.ok()) << l.message();

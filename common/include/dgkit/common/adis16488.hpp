@@ -250,7 +250,8 @@ Result<Adis16488Sample> DecodeSample(std::span<const uint16_t> words);
 // NaN → 0.
 SampleWords EncodeSample(const Adis16488Sample& sample);
 
-// Payload form: the words big-endian (wire order), 56 bytes.
+// The data part of an imu_raw record (docs/log-format.md §6.1, encoding 0 = register words): the
+// 28 words in record order, each u16 stored little-endian as the log format prescribes; 56 bytes.
 std::array<uint8_t, kSampleByteCount> SampleWordsToBytes(const SampleWords& words);
 // Error (naming the length) unless bytes.size() == kSampleByteCount.
 Result<SampleWords> SampleWordsFromBytes(std::span<const uint8_t> bytes);
