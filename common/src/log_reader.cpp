@@ -433,15 +433,18 @@ Result<LogReader> LogReader::Open(const std::vector<std::string>& paths,
   }
   for (size_t i = 0; i < all.size(); ++i) {
     const Found& f = all[i];
-    if (i > 0 && all[i - 1].info.segment_index == f.info.segment_index) {
-      return Status::Error(f.info.path + ": duplicate segment index " +
-                           std::to_string(f.info.segment_index) + " (also in " +
-                           all[i - 1].info.path + ")");
-    }
     if (f.info.header_valid && f.header.run_uuid != first_valid->header.run_uuid) {
       return Status::Error(f.info.path + ": run " + FormatUuid(f.header.run_uuid) +
                            " differs from run " + FormatUuid(first_valid->header.run_uuid) +
                            " of " + first_valid->info.path);
+    }
+  }
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Found& f = all[i];
+    if (i > 0 && all[i - 1].info.segment_index == f.info.segment_index) {
+      return Status::Error(f.info.path + ": duplicate segment index " +
+                           std::to_string(f.info.segment_index) + " (also in " +
+                           all[i - 1].info.path + ")");
     }
     if (i > 0) {
       for (uint64_t k = static_cast<uint64_t>(all[i - 1].info.segment_index) + 1;
