@@ -14,7 +14,7 @@ TEST(StreamStats, RegularStreamHasItsRateAndNoGaps) {
   const StreamTiming t = s.Finish();
   EXPECT_EQ(t.records, 24'600u);
   EXPECT_NEAR(t.rate_hz(), 1e9 / period, 1e-6);
-  EXPECT_NEAR(static_cast<double>(t.median_interval_ns), period, 0.022 * period);
+  EXPECT_NEAR(static_cast<double>(t.median_interval_ns), period, 0.0014 * period);
   EXPECT_TRUE(t.gaps.empty());
   EXPECT_EQ(t.non_increasing, 0u);
 }

@@ -2,7 +2,7 @@
 // count, first and last capture time, median interval, and the gaps in it.
 //
 // Bounded memory whatever the stream's length: the median comes from a log-spaced histogram of
-// the intervals (32 bins per octave, so within 2.2 % of the true median), and only the
+// the intervals (256 bins per octave, so within 0.14 % of the true median), and only the
 // `max_gaps` longest intervals are kept as gap candidates.
 //
 // A gap is an interval longer than max(gap_factor × median interval, min_gap_ns). Intervals of
@@ -39,7 +39,7 @@ class StreamStats {
   StreamTiming Finish() const;
 
  private:
-  static constexpr int kBinsPerOctave = 32;
+  static constexpr int kBinsPerOctave = 256;
   static constexpr int kOctaves = 64;
   double gap_factor_;
   int64_t min_gap_ns_;

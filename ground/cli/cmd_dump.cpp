@@ -1,0 +1,52 @@
+// `dgkit dump LOG_DIR|SEGMENT... [--type T] [--json]`: every record as a JSON line (docs/cli.md).
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "cli/log_problems.hpp"
+#include "dgkit/io/log_summary.hpp"
+
+namespace dgkit::cli {
+namespace {
+
+struct DumpArgs {
+  std::vector<std::string> paths;
+  std::string type;
+  bool json = true;
+};
+
+int RunDump(const DumpArgs& args) {
+  std::optional<log::RecordType> only;
+  if (!args.type.empty()) {
+    only = log::RecordTypeFromName(args.type);
+    if (!only) {
+      std::fprintf(stderr,
+                   "dgkit dump: --type %s: unknown record type (imu_raw, gnss_raw, gpio_event, "
+                   "can_frame, clock_sync, status, note)\n",
+                   args.type.c_str());
+      return kExitUsage;
+    }
+  }
+  std::ios::sync_with_stdio(false);
+  Result<io::DumpResult> d = io::DumpLog(args.paths, only, std::cout);
+  std::cout.flush();
+  if (!d.ok()) {
+    std::fprintf(stderr, "dgkit dump: %s\n", d.message().c_str());
+    return kExitBadInput;
+  }
+  return ReportLogProblems("dump", d->damage, d->read_errors, {}) ? kExitBadInput : kExitOk;
+}
+
+}  // namespace
+
+void AddDumpCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<DumpArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "dump", "Every record of a dgkit log as one JSON line, decoded where a codec exists");
+  cmd->add_option("LOG", args->paths, "run directories and/or .dglog segment files")->required();
+  cmd->add_option("--type", args->type, "only records of this type (e.g. gnss_raw)");
+  cmd->add_flag("--json", args->json, "JSON lines (the default and only format)");
+  cmd->callback([args, exit_code]() { *exit_code = RunDump(*args); });
+}
+
+}  // namespace dgkit::cli

@@ -1,0 +1,30 @@
+// One line on stderr for each problem a log reader reported, shared by `info` and `dump`.
+// Returns true when something was lost (damage, a read error, a missing segment): the command
+// then exits 1 after its output. A torn tail (normal after a power cut) is not such a problem.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "dgkit/common/log_reader.hpp"
+
+namespace dgkit::cli {
+
+inline bool ReportLogProblems(const char* command, const std::vector<log::Damage>& damage,
+                              const std::vector<std::string>& read_errors,
+                              const std::vector<uint32_t>& missing_segments) {
+  for (const log::Damage& d : damage) {
+    std::fprintf(stderr, "dgkit %s: %s: damaged bytes [%llu, %llu): %s\n", command, d.path.c_str(),
+                 static_cast<unsigned long long>(d.begin), static_cast<unsigned long long>(d.end),
+                 d.reason.c_str());
+  }
+  for (const std::string& e : read_errors)
+    std::fprintf(stderr, "dgkit %s: %s\n", command, e.c_str());
+  for (uint32_t i : missing_segments) {
+    std::fprintf(stderr, "dgkit %s: segment %u of the run is missing\n", command, i);
+  }
+  return !damage.empty() || !read_errors.empty() || !missing_segments.empty();
+}
+
+}  // namespace dgkit::cli
