@@ -4,3 +4,5 @@ dgkit_add_test(NAME log_format_test SOURCES log/log_format_test.cpp LIBS dgkit::
                LABELS unit)
 dgkit_add_test(NAME log_writer_reader_test SOURCES log/log_writer_reader_test.cpp
                LIBS dgkit::common LABELS unit)
+dgkit_add_test(NAME log_recovery_property_test SOURCES log/log_recovery_property_test.cpp
+               LIBS dgkit::common LABELS unit TIMEOUT 300)
