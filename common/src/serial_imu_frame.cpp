@@ -505,6 +505,11 @@ Result<Layout> ParseLayout(std::string_view json_text, std::string_view source_n
     }
     return Status::Error(std::string(source_name) + ": invalid JSON at byte " +
                          std::to_string(e.byte) + ": " + what);
+  } catch (const json::exception& e) {
+    // e.g. out_of_range.406, a number literal too large for a double; no byte offset is given.
+    std::string what = e.what();
+    if (const size_t b = what.find("] "); b != what.npos) what = what.substr(b + 2);
+    return Status::Error(std::string(source_name) + ": invalid JSON: " + what);
   }
   if (!root.is_object()) return p.Error("(root)", "expected an object");
   if (Status st = p.OnlyKeys(root, "",

@@ -658,6 +658,10 @@ TEST(SerialImuLayoutValidation, InvalidJsonNamesTheByte) {
       << l.message();
   EXPECT_EQ(l.message().find('\n'), std::string::npos);
   EXPECT_FALSE(ParseLayout("", "empty.json").ok());
+  // A number too large for a double is a different nlohmann exception (found by the fuzzer).
+  auto big = ParseLayout("{\"frame_length\": 222e2222}", "big.json");
+  ASSERT_FALSE(big.ok());
+  EXPECT_EQ(big.message(), "big.json: invalid JSON: number overflow parsing '222e2222'");
 }
 
 TEST(SerialImuLayoutValidation, FilesNameThemselves) {
