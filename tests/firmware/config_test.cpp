@@ -1,0 +1,146 @@
+// dglogd's configuration: every rejected key or value is one line with file, line, column and
+// key, before any device is touched (issue 4, must-show 6).
+#include "dgkit/firmware/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace dgkit::firmware {
+namespace {
+
+const char* kValid = R"(# a complete payload configuration
+[logger]
+output_dir = "/var/lib/dglogd/runs"
+host = "payload-01"
+sync_interval_ms = 100
+check_devices = false
+
+[imu]
+model = "ADIS16488"
+source = 1
+spi_device = "/dev/spidev0.0"
+dec_rate = 0
+dr_chip = "gpiochip0"
+dr_line = 17
+
+[gnss]
+model = "ublox6"
+source = 2
+device = "/dev/ttyS1"
+baud = 115200
+rate_hz = 10
+
+[[gpio]]
+name = "pps"
+role = "pps"
+source = 3
+chip = "gpiochip0"
+line = 18
+
+[[gpio]]
+name = "trigger"
+role = "trigger"
+source = 4
+chip = "gpiochip0"
+line = 19
+edge = "falling"
+
+[can]
+interface = "can0"
+source = 10
+)";
+
+// kValid with `from` replaced by `to` (which must occur once).
+std::string Edit(const std::string& from, const std::string& to) {
+  std::string s = kValid;
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+std::string ErrorOf(const std::string& text) {
+  auto c = ParseConfig(text, "dglogd.toml");
+  EXPECT_FALSE(c.ok());
+  return c.ok() ? "" : c.message();
+}
+
+TEST(Config, ValidFileLoadsWithDefaults) {
+  auto c = ParseConfig(kValid, "dglogd.toml");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_EQ(c->logger.output_dir, "/var/lib/dglogd/runs");
+  EXPECT_EQ(c->logger.sync_interval_ms, 100);
+  EXPECT_EQ(c->logger.segment_max_mb, 256);  // default
+  ASSERT_TRUE(c->imu.has_value());
+  EXPECT_EQ(c->imu->dr_line, 17);
+  EXPECT_EQ(c->imu->spi_stall_us, 10);
+  ASSERT_TRUE(c->gnss.has_value());
+  EXPECT_EQ(c->gnss->model, GnssModel::kUblox6);
+  ASSERT_EQ(c->gpio.size(), 2u);
+  EXPECT_EQ(c->gpio[1].edge, EdgeSelect::kFalling);
+  EXPECT_EQ(c->gpio[0].edge, EdgeSelect::kRising);
+  EXPECT_FALSE(c->trigger_output.has_value());
+  const nlohmann::json j = nlohmann::json::parse(c->resolved_json);
+  EXPECT_EQ(j["gnss"]["baud"], 115200);
+  EXPECT_EQ(j["logger"]["segment_max_s"], 600);
+  EXPECT_EQ(j["gpio"][1]["name"], "trigger");
+}
+
+TEST(Config, UnknownKeyNamesLineAndKey) {
+  EXPECT_EQ(ErrorOf(Edit("rate_hz = 10", "rate_hz = 10\nbaudrate = 9600")),
+            "dglogd.toml:22:1: key 'gnss.baudrate': unknown key");
+  EXPECT_EQ(ErrorOf(Edit("[can]", "[cam]")).rfind("dglogd.toml:", 0), 0u);
+  EXPECT_NE(ErrorOf(Edit("[can]", "[cam]")).find("key 'cam': unknown key"), std::string::npos);
+}
+
+TEST(Config, WrongTypeOutOfRangeAndBadChoice) {
+  EXPECT_EQ(ErrorOf(Edit("baud = 115200", "baud = \"fast\"")),
+            "dglogd.toml:20:8: key 'gnss.baud': expected an integer");
+  EXPECT_EQ(ErrorOf(Edit("baud = 115200", "baud = 115201")),
+            "dglogd.toml:20:8: key 'gnss.baud': 115201 is not a standard baud rate");
+  EXPECT_EQ(ErrorOf(Edit("dec_rate = 0", "dec_rate = 4096")),
+            "dglogd.toml:12:12: key 'imu.dec_rate': 4096 is out of range [0, 2048]");
+  EXPECT_EQ(ErrorOf(Edit("model = \"ublox6\"", "model = \"sirf\"")),
+            "dglogd.toml:17:9: key 'gnss.model': 'sirf' is not one of ublox6, ublox8, ublox9");
+  EXPECT_EQ(ErrorOf(Edit("edge = \"falling\"", "edge = \"down\"")),
+            "dglogd.toml:36:8: key 'gpio[1].edge': 'down' is not one of both, falling, rising");
+  EXPECT_EQ(ErrorOf(Edit("check_devices = false", "check_devices = 1")),
+            "dglogd.toml:6:17: key 'logger.check_devices': expected true or false");
+}
+
+TEST(Config, MissingRequiredKeyNamesItsTable) {
+  EXPECT_EQ(ErrorOf(Edit("device = \"/dev/ttyS1\"\n", "")),
+            "dglogd.toml:16:1: key 'gnss.device': missing (required)");
+  EXPECT_NE(ErrorOf("[gnss]\nmodel = \"ublox8\"\n").find("key 'logger': missing"),
+            std::string::npos);
+}
+
+TEST(Config, DuplicateSourcesAndLinesAreRejected) {
+  EXPECT_EQ(ErrorOf(Edit("source = 4", "source = 2")),
+            "dglogd.toml:33:10: key 'gpio[1].source': 2 is used by another device");
+  EXPECT_EQ(ErrorOf(Edit("line = 19", "line = 17")),
+            "dglogd.toml:35:8: key 'gpio[1].line': gpiochip0 line 17 is already used");
+  EXPECT_EQ(ErrorOf(Edit("name = \"trigger\"", "name = \"pps\"")),
+            "dglogd.toml:31:8: key 'gpio[1].name': 'pps' is used twice");
+}
+
+TEST(Config, MissingDeviceIsFoundByStatOnly) {
+  const std::string text = Edit("check_devices = false", "check_devices = true");
+  EXPECT_EQ(ErrorOf(text),
+            "dglogd.toml:11:14: key 'imu.spi_device': /dev/spidev0.0 does not exist");
+}
+
+TEST(Config, SyntaxErrorsAndUnreadableFiles) {
+  const std::string e = ErrorOf("[logger\noutput_dir = 1\n");
+  EXPECT_EQ(e.rfind("dglogd.toml:1:", 0), 0u) << e;
+  auto missing = LoadConfig("/nonexistent/dglogd.toml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.message(), "/nonexistent/dglogd.toml: cannot read: no such file");
+  auto dir = LoadConfig("/tmp");
+  ASSERT_FALSE(dir.ok());
+  EXPECT_EQ(dir.message(), "/tmp: is a directory, not a config file");
+}
+
+}  // namespace
+}  // namespace dgkit::firmware

@@ -1,0 +1,3 @@
+dgkit_add_test(NAME firmware_config_test SOURCES firmware/config_test.cpp LIBS dgkit::firmware LABELS unit)
+dgkit_add_test(NAME dglogd_cli_test SOURCES firmware/dglogd_cli_test.cpp LABELS integration)
+add_dependencies(dglogd_cli_test dglogd)
