@@ -71,6 +71,13 @@ ReceiverConfig DefaultBaseReceiver() {
   return c;
 }
 
+GpsTime NavSourceReference(const NavData& nav) {
+  GpsTime earliest = nav.ephemerides.front().toe;
+  for (const auto& e : nav.ephemerides) earliest = std::min(earliest, e.toe);
+  const int64_t hour_ns = 3600 * kNsPerSecond;
+  return GpsTime{(earliest.ns + hour_ns - 1) / hour_ns * hour_ns};
+}
+
 std::vector<uint8_t> GnssSimResult::RoverStream() const {
   std::vector<uint8_t> out;
   for (const auto& f : rover_frames) out.insert(out.end(), f.frame.begin(), f.frame.end());
@@ -111,9 +118,8 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
 
   auto nav_raw = ReadRinexNav(cfg.nav_path);
   if (!nav_raw) return nav_raw.status();
-  GpsTime earliest = nav_raw->ephemerides.front().toe;
-  for (const auto& e : nav_raw->ephemerides) earliest = std::min(earliest, e.toe);
-  const GpsTime source = earliest + static_cast<int64_t>(std::llround(cfg.source_offset_s * 1e9));
+  const GpsTime source =
+      NavSourceReference(*nav_raw) + static_cast<int64_t>(std::llround(cfg.source_offset_s * 1e9));
 
   GnssSimResult res;
   res.shift = ComputeNavTimeShift(source, cfg.start);

@@ -17,6 +17,37 @@ double SigmaScale(double cn0_dbhz) {
 
 }  // namespace
 
+SignalGeometry ComputeSignalGeometry(const NavHeader& header, const LnavEphemeris& eph,
+                                     GpsTime t_rx, const Eigen::Vector3d& r_rx,
+                                     const Eigen::Vector3d& v_rx) {
+  SignalGeometry g;
+  const Geodetic geo = EcefToGeodetic(r_rx);
+  double tau = 0.075;
+  Eigen::Vector3d r_rot, v_rot;
+  SatState s;
+  for (int it = 0; it < 5; ++it) {
+    g.t_tx = GpsTime{t_rx.ns - static_cast<int64_t>(std::llround(tau * 1e9))};
+    s = EvalLnav(eph, g.t_tx);
+    // The ECEF frame turns by omega_e * tau while the signal travels.
+    const double th = kOmegaEarthRadPerS * tau;
+    const double ct = std::cos(th), st = std::sin(th);
+    r_rot = {ct * s.r_e_m.x() + st * s.r_e_m.y(), -st * s.r_e_m.x() + ct * s.r_e_m.y(),
+             s.r_e_m.z()};
+    v_rot = {ct * s.v_e_mps.x() + st * s.v_e_mps.y(), -st * s.v_e_mps.x() + ct * s.v_e_mps.y(),
+             s.v_e_mps.z()};
+    g.range_m = (r_rot - r_rx).norm();
+    g.los_e = (r_rot - r_rx) / g.range_m;
+    g.azel = AzimuthElevation(geo, g.los_e);
+    g.iono_m = g.azel.el_rad > 0 ? KlobucharDelayM(header, geo, g.azel, t_rx) : 0;
+    g.tropo_m = TroposphereDelayM(geo, g.azel.el_rad);
+    tau = (g.range_m + g.iono_m + g.tropo_m) / kSpeedOfLight;
+  }
+  g.sat_clock_m = kSpeedOfLight * (s.clock_s - eph.tgd_s);
+  g.sat_clock_rate = s.clock_rate;
+  g.range_rate_mps = g.los_e.dot(v_rot - v_rx);
+  return g;
+}
+
 double SatelliteRangeBiasM(uint64_t seed, int prn, double sigma_m) {
   Rng r(StreamSeed(seed, kStreamBias, static_cast<uint64_t>(prn)));
   return sigma_m * r.Normal();
@@ -121,26 +152,11 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
     Cand c{prn, {}, 0, 0, 0};
     c.o.prn = prn;
     if (visible) {
-      double tau = 0.075, rho = 0, iono = 0, tropo = 0;
-      Eigen::Vector3d r_rot, v_rot;
-      SatState s;
-      AzEl ae;
-      for (int it = 0; it < 5; ++it) {
-        GpsTime t_tx = GpsTime{ep.t_true.ns - static_cast<int64_t>(std::llround(tau * 1e9))};
-        s = EvalLnav(*eph, t_tx);
-        const double th = kOmegaEarthRadPerS * tau;
-        const double ct = std::cos(th), st = std::sin(th);
-        r_rot = {ct * s.r_e_m.x() + st * s.r_e_m.y(), -st * s.r_e_m.x() + ct * s.r_e_m.y(),
-                 s.r_e_m.z()};
-        v_rot = {ct * s.v_e_mps.x() + st * s.v_e_mps.y(), -st * s.v_e_mps.x() + ct * s.v_e_mps.y(),
-                 s.v_e_mps.z()};
-        rho = (r_rot - ant.r_e_m).norm();
-        ae = AzimuthElevation(geo, (r_rot - ant.r_e_m) / rho);
-        iono = ae.el_rad > 0 ? KlobucharDelayM(nav_->header, geo, ae, ep.t_true) : 0;
-        tropo = TroposphereDelayM(geo, ae.el_rad);
-        tau = (rho + iono + tropo) / kSpeedOfLight;
-      }
-      const Eigen::Vector3d u = (r_rot - ant.r_e_m) / rho;
+      const SignalGeometry sg =
+          ComputeSignalGeometry(nav_->header, *eph, ep.t_true, ant.r_e_m, ant.v_e_mps);
+      const double rho = sg.range_m, iono = sg.iono_m, tropo = sg.tropo_m;
+      const AzEl ae = sg.azel;
+      const Eigen::Vector3d u = sg.los_e;
       const double ant_el = std::asin(std::clamp(u.dot(up), -1.0, 1.0));
       double cn0 = sig.cn0_horizon_dbhz + (sig.cn0_zenith_dbhz - sig.cn0_horizon_dbhz) *
                                               std::sqrt(std::max(std::sin(ant_el), 0.0));
@@ -154,10 +170,10 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
       c.o.el_rad = ae.el_rad;
       c.o.az_rad = ae.az_rad;
       c.o.cn0_dbhz = cn0;
-      c.o.sat_clock_m = kSpeedOfLight * (s.clock_s - eph->tgd_s);
+      c.o.sat_clock_m = sg.sat_clock_m;
       c.ant_el = ant_el;
-      c.rho_dot = u.dot(v_rot - ant.v_e_mps);
-      c.sat_clock_rate = s.clock_rate;
+      c.rho_dot = sg.range_rate_mps;
+      c.sat_clock_rate = sg.sat_clock_rate;
       const double el_cos = std::cos(ae.el_rad), c15 = std::cos(15.0 * M_PI / 180);
       const double mp_scale = el_cos * el_cos / (c15 * c15);
       const double sc = SigmaScale(cn0);
@@ -169,7 +185,7 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
           (common - iono + tropo + nz.multipath_phase_sigma_m * mp_scale * tr.mp_phase) /
               kL1WavelengthM +
           nz.phase_sigma_cyc_at_45dbhz * sc * w_phase;
-      c.o.doppler_hz = -(c.rho_dot + kSpeedOfLight * (drift_ - s.clock_rate)) / kL1WavelengthM +
+      c.o.doppler_hz = -(c.rho_dot + kSpeedOfLight * (drift_ - c.sat_clock_rate)) / kL1WavelengthM +
                        nz.doppler_sigma_hz_at_45dbhz * sc * w_dop;
     }
     c.u_slip = u_slip;

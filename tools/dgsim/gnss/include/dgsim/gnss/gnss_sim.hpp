@@ -34,8 +34,8 @@ struct GnssSimConfig {
   std::string nav_path;  // RINEX 2/3 navigation file with the real ephemerides
   GpsTime start, end;    // scenario span, GPS time
   uint64_t seed = 1;
-  // Which instant of the real ephemerides is seen at `start`: seconds after the earliest toe
-  // of the file (the geometry of that moment of the original date).
+  // Which instant of the real ephemerides is seen at `start`: seconds after
+  // NavSourceReference() of the file (the geometry of that moment of the original date).
   double source_offset_s = 0;
   UbloxGeneration receiver = UbloxGeneration::kUblox6;
   ReceiverConfig rover = DefaultRoverReceiver();
@@ -78,6 +78,10 @@ struct GnssSimResult {
   // All rover frames concatenated (the u-blox byte stream).
   std::vector<uint8_t> RoverStream() const;
 };
+
+// The earliest toe of the file rounded up to the whole hour (GEONET 30400920.05n:
+// 2005-04-02 00:00:00 GPST): the origin of GnssSimConfig::source_offset_s.
+GpsTime NavSourceReference(const NavData& nav);
 
 // Runs the simulation. Errors (unreadable nav file, no ephemeris at the scenario epoch, bad
 // configuration) come back as a one-line Status naming the file or the setting.

@@ -153,6 +153,24 @@ class ReceiverSimulator {
   double prev_time_s_ = 0;
 };
 
+// The signal path from a satellite to a receiver antenna at true reception time t_rx: transmit
+// time iterated with the geometric range and the atmospheric delays, satellite position and
+// velocity rotated into the ECEF frame of t_rx (Earth rotation during the travel).
+struct SignalGeometry {
+  double range_m = 0;         // geometric range
+  double iono_m = 0;          // Klobuchar L1 group delay (phase advance has the opposite sign)
+  double tropo_m = 0;         // Saastamoinen slant delay
+  double sat_clock_m = 0;     // c * (LNAV clock incl. relativistic term - TGD) at transmit time
+  double sat_clock_rate = 0;  // s/s
+  double range_rate_mps = 0;  // d range / dt (LOS projection of the relative velocity)
+  AzEl azel;
+  Eigen::Vector3d los_e = Eigen::Vector3d::Zero();  // unit vector antenna -> satellite
+  GpsTime t_tx;
+};
+SignalGeometry ComputeSignalGeometry(const NavHeader& header, const LnavEphemeris& eph,
+                                     GpsTime t_rx, const Eigen::Vector3d& r_rx_e_m,
+                                     const Eigen::Vector3d& v_rx_e_mps);
+
 // Common broadcast-error range bias of a satellite (same for every receiver of a seed).
 double SatelliteRangeBiasM(uint64_t seed, int prn, double sigma_m);
 

@@ -1,0 +1,20 @@
+# dgsim (issue 3): the flight simulator. Library dgsim_core (also used by tests/dgsim) and the
+# executable ${PROJECT_BINARY_DIR}/tools/dgsim. Shares no code with ground/ (design principle 4).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+
+set(DGSIM_DIR ${CMAKE_CURRENT_LIST_DIR})
+add_library(dgsim_core STATIC
+  ${DGSIM_DIR}/scenario.cpp ${DGSIM_DIR}/geo.cpp ${DGSIM_DIR}/trajectory.cpp
+  ${DGSIM_DIR}/imu_model.cpp ${DGSIM_DIR}/camera.cpp ${DGSIM_DIR}/clock.cpp
+  ${DGSIM_DIR}/writers.cpp ${DGSIM_DIR}/simulate.cpp)
+target_include_directories(dgsim_core PUBLIC ${DGSIM_DIR} ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(dgsim_core PUBLIC dgkit::common PkgConfig::TOMLPP ${GeographicLib_LIBRARIES})
+target_compile_definitions(dgsim_core PRIVATE
+  DGSIM_DEFAULT_EPHEMERIS="${DGKIT_DATA_DIR}/gnss/geonet-rtk/30400920.05n")
+
+add_executable(dgsim ${DGSIM_DIR}/main.cpp)
+target_link_libraries(dgsim PRIVATE dgsim_core CLI11::CLI11)
+set_target_properties(dgsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)

@@ -1,0 +1,32 @@
+// dgsim: one simulation run — builds the truth, samples the IMU, triggers the camera, stamps the
+// GPIO edges and writes DIR/scenario.toml, DIR/truth/*, DIR/devices/* (docs/dgsim.md §Outputs).
+#pragma once
+
+#include <string>
+
+#include "dgkit/common/error.hpp"
+#include "scenario.hpp"
+#include "trajectory.hpp"
+
+namespace dgsim {
+
+struct RunSummary {
+  double duration_s = 0;
+  int64_t imu_samples = 0;
+  int64_t exposures = 0;
+  int64_t measurements = 0;
+  int64_t edges = 0;
+  int lines = 0;
+  double max_bank_deg = 0;
+};
+
+// The true IMU sample k of a run (instantaneous truth at the sample instant and the interval
+// increments by 4-point Gauss-Legendre quadrature), without errors. Shared by the run and tests.
+struct TrueImuOutput {
+  Eigen::Vector3d w_ib_b, f_b, dtheta, dv;
+};
+TrueImuOutput TrueImuInterval(const Truth& truth, double t_prev, double t);
+
+dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir);
+
+}  // namespace dgsim
