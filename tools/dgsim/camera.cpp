@@ -10,8 +10,8 @@ namespace dgsim {
 Eigen::Vector2d CameraModel::Correction(double xb, double yb) const {
   const double r2 = xb * xb + yb * yb;
   const double radial = p_.k1 * r2 + p_.k2 * r2 * r2 + p_.k3 * r2 * r2 * r2;
-  const double dx = xb * radial + p_.p1 * (r2 + 2 * xb * xb) + 2 * p_.p2 * xb * yb + p_.b1 * xb +
-                    p_.b2 * yb;
+  const double dx =
+      xb * radial + p_.p1 * (r2 + 2 * xb * xb) + 2 * p_.p2 * xb * yb + p_.b1 * xb + p_.b2 * yb;
   const double dy = yb * radial + p_.p2 * (r2 + 2 * yb * yb) + 2 * p_.p1 * xb * yb;
   return {dx, dy};
 }

@@ -56,7 +56,7 @@ struct Exposure {
   double t_trigger = 0;   // scenario seconds
   double t_exposure = 0;  // mid-exposure = t_trigger + delay
   double t_hotshoe = 0;
-  CameraState eop;        // at t_exposure
+  CameraState eop;  // at t_exposure
 };
 
 // Triggers along every line at the forward-overlap base, from half a footprint before the block

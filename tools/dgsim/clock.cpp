@@ -18,7 +18,8 @@ int64_t LoggerClock::MonoNs(double t) const {
 }
 
 int64_t LoggerClock::StampNs(double t) {
-  const double lat_s = std::max(0.0, p_.gpio_latency_us + latency_.Normal(p_.gpio_jitter_us)) * 1e-6;
+  const double lat_s =
+      std::max(0.0, p_.gpio_latency_us + latency_.Normal(p_.gpio_jitter_us)) * 1e-6;
   return MonoNs(t + lat_s);
 }
 
@@ -28,10 +29,14 @@ double LoggerClock::PpsEdge(double t_second) {
 
 const char* EdgeLineName(EdgeLine l) {
   switch (l) {
-    case EdgeLine::kDataReady: return "dr";
-    case EdgeLine::kPps: return "pps";
-    case EdgeLine::kTrigger: return "trigger";
-    case EdgeLine::kHotShoe: return "hotshoe";
+    case EdgeLine::kDataReady:
+      return "dr";
+    case EdgeLine::kPps:
+      return "pps";
+    case EdgeLine::kTrigger:
+      return "trigger";
+    case EdgeLine::kHotShoe:
+      return "hotshoe";
   }
   return "?";
 }

@@ -36,9 +36,9 @@ const char* EdgeLineName(EdgeLine l);
 
 struct GpioEdge {
   EdgeLine line;
-  int64_t seq = 0;        // per line, from 1
-  double t_event = 0;     // true scenario time of the edge
-  int64_t mono_ns = 0;    // logged timestamp
+  int64_t seq = 0;      // per line, from 1
+  double t_event = 0;   // true scenario time of the edge
+  int64_t mono_ns = 0;  // logged timestamp
 };
 
 // Sorts by timestamp (then line, then seq) — the order a logger would read them.

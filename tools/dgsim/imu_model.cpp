@@ -27,8 +27,8 @@ TriadErrors::TriadErrors(const Spec& spec, uint64_t seed, const char* stream, do
       phi_.push_back(phi);
       q_.push_back(std::sqrt(var * (1.0 - phi * phi)));
       // Stationary start: the bias has been wandering long before power-on.
-      state_.push_back({rng_.Normal(std::sqrt(var)), rng_.Normal(std::sqrt(var)),
-                        rng_.Normal(std::sqrt(var))});
+      state_.push_back(
+          {rng_.Normal(std::sqrt(var)), rng_.Normal(std::sqrt(var)), rng_.Normal(std::sqrt(var))});
     }
   }
   dt_cached_ = dt;
@@ -96,9 +96,8 @@ TriadErrors::Spec ImuModel::AccelSpec(const ImuParams& p) {
 
 namespace {
 double NominalRate(const ImuParams& p) {
-  return p.model == "ADIS16488"
-             ? dgkit::adis16488::OutputRateHz(static_cast<uint16_t>(p.dec_rate))
-             : p.rate_hz;
+  return p.model == "ADIS16488" ? dgkit::adis16488::OutputRateHz(static_cast<uint16_t>(p.dec_rate))
+                                : p.rate_hz;
 }
 }  // namespace
 
@@ -130,7 +129,8 @@ void ImuModel::Measure(ImuSample* s) {
   if (adis_) {
     // The rate and acceleration registers' LSBs [sensors-and-protocols.md §1.4].
     const double lg = dgkit::adis16488::kGyroDegPerSecPerLsb32 * kDeg;
-    const double la = dgkit::adis16488::kAccelMgPerLsb32 * 1e-3 * dgkit::adis16488::kStandardGravity;
+    const double la =
+        dgkit::adis16488::kAccelMgPerLsb32 * 1e-3 * dgkit::adis16488::kStandardGravity;
     for (int i = 0; i < 3; ++i) {
       s->w_meas[i] = std::round(s->w_meas[i] / lg) * lg;
       s->f_meas[i] = std::round(s->f_meas[i] / la) * la;

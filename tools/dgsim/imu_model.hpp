@@ -26,25 +26,25 @@ namespace dgsim {
 
 struct ImuSample {
   int64_t index = 0;
-  double t = 0;   // sample instant, scenario seconds (the interval's end)
-  double dt = 0;  // interval length
-  Eigen::Vector3d w_true, f_true;            // instantaneous at t
-  Eigen::Vector3d dtheta_true, dv_true;      // over the interval
-  Eigen::Vector3d w_meas, f_meas;            // interval averages with errors (rate registers)
-  Eigen::Vector3d dtheta_meas, dv_meas;      // increments with errors, quantized
-  Eigen::Vector3d bias_g, bias_a;            // total bias during the interval (truth)
+  double t = 0;                          // sample instant, scenario seconds (the interval's end)
+  double dt = 0;                         // interval length
+  Eigen::Vector3d w_true, f_true;        // instantaneous at t
+  Eigen::Vector3d dtheta_true, dv_true;  // over the interval
+  Eigen::Vector3d w_meas, f_meas;        // interval averages with errors (rate registers)
+  Eigen::Vector3d dtheta_meas, dv_meas;  // increments with errors, quantized
+  Eigen::Vector3d bias_g, bias_a;        // total bias during the interval (truth)
 };
 
 // One triad's error process (3 axes).
 class TriadErrors {
  public:
   struct Spec {
-    double turn_on_sigma = 0;   // SI rate unit (rad/s or m/s^2)
-    double floor = 0;           // Allan floor (same unit)
-    double random_walk = 0;     // per sqrt(s) of the increment (rad/sqrt(s) or m/s/sqrt(s))
-    double misalignment = 0;    // rad, bound
-    double scale_sigma = 0;     // fraction
-    double quant = 0;           // increment LSB (0 = none)
+    double turn_on_sigma = 0;  // SI rate unit (rad/s or m/s^2)
+    double floor = 0;          // Allan floor (same unit)
+    double random_walk = 0;    // per sqrt(s) of the increment (rad/sqrt(s) or m/s/sqrt(s))
+    double misalignment = 0;   // rad, bound
+    double scale_sigma = 0;    // fraction
+    double quant = 0;          // increment LSB (0 = none)
     double corr_min_s = 0.01, corr_max_s = 3e4;
   };
   TriadErrors(const Spec& spec, uint64_t seed, const char* stream, double dt_nominal);

@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   auto* p = app.add_option("--preset", preset, "preset name (--list-presets)");
   auto* f = app.add_option("--scenario", scenario_file, "scenario TOML file");
   p->excludes(f);
-  app.add_option("--seed", seed, "noise seed (overrides the scenario's)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "noise seed (overrides the scenario's)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", out, "output directory");
   app.add_flag("--list-presets", list, "print the preset names and exit");
   try {
@@ -30,12 +31,12 @@ int main(int argc, char** argv) {
     return 0;
   }
   if ((preset.empty() && scenario_file.empty()) || out.empty()) {
-    std::fprintf(stderr, "dgsim: usage: dgsim --preset NAME | --scenario FILE [--seed N] --out DIR\n");
+    std::fprintf(stderr,
+                 "dgsim: usage: dgsim --preset NAME | --scenario FILE [--seed N] --out DIR\n");
     return 2;
   }
-  dgkit::Result<dgsim::Scenario> sc = scenario_file.empty()
-                                          ? dgsim::Preset(preset)
-                                          : dgsim::LoadScenarioFile(scenario_file);
+  dgkit::Result<dgsim::Scenario> sc =
+      scenario_file.empty() ? dgsim::Preset(preset) : dgsim::LoadScenarioFile(scenario_file);
   if (!sc.ok()) {
     std::fprintf(stderr, "%s\n", sc.message().c_str());
     return scenario_file.empty() ? 2 : 1;
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
                "%lld images, %lld image measurements, %lld GPIO edges -> %s\n",
                s.name.c_str(), m.duration_s, m.lines, m.max_bank_deg,
                static_cast<long long>(m.imu_samples), static_cast<long long>(m.exposures),
-               static_cast<long long>(m.measurements), static_cast<long long>(m.edges), out.c_str());
+               static_cast<long long>(m.measurements), static_cast<long long>(m.edges),
+               out.c_str());
   return 0;
 }

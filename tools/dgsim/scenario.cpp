@@ -154,13 +154,14 @@ void UseMmqg(Scenario& s) {
   m.gyro_arw_deg_rthr = 0.3;
   m.gyro_misalignment_deg = 0.3;
   m.gyro_scale_factor_ppm = 1000.0;  // assumed
-  m.gyro_quant_rad = 1.0e-7;         // assumed
+  m.gyro_quant_rad = 1.0e-8;         // assumed (well below the ARW per sample)
   m.accel_initial_bias_mg = 2.5;
   m.accel_bias_instability_mg = 3.0;
   m.accel_vrw_mg_rthr = 0.5;
   m.accel_misalignment_deg = 0.3;
   m.accel_scale_factor_ppm = 1000.0;  // assumed
-  m.accel_quant_mps = 1.0e-5;         // assumed
+  m.accel_quant_mps = 1.0e-6;         // assumed (well below the VRW per sample)
+  m.bias_corr_min_s = 0.003;
   // The MMQ-G boresight of the paper's Table 1 (MMQG 300, proposed method), rounded.
   s.mounting.boresight_deg = {4.38, 0.54, 0.26};
 }
@@ -172,8 +173,8 @@ void UseHeight(Scenario& s, double h) {
     s.flight.block_width_m = 3000.0;
     s.flight.run_in_m = 250.0;
   } else {
-    s.flight.block_length_m = 3000.0;  // a 3 km x 1.5 km strip over the control field: ~10 min
-    s.flight.block_width_m = 1500.0;
+    s.flight.block_length_m = 3000.0;  // a 3 km x 1.4 km strip over the control field: ~10 min
+    s.flight.block_width_m = 1400.0;
   }
 }
 
@@ -244,12 +245,18 @@ std::optional<double> AsNumber(const toml::node& n) {
 
 const char* TypeName(const Param& p) {
   switch (p.ptr.index()) {
-    case 0: return "a number";
-    case 1: return "an integer";
-    case 2: return "a string";
-    case 3: return "a boolean";
-    case 4: return "an array of 3 numbers";
-    default: return "an array of numbers";
+    case 0:
+      return "a number";
+    case 1:
+      return "an integer";
+    case 2:
+      return "a string";
+    case 3:
+      return "a boolean";
+    case 4:
+      return "an array of 3 numbers";
+    default:
+      return "an array of numbers";
   }
 }
 
@@ -273,7 +280,8 @@ std::string Assign(const Param& p, const toml::node& n) {
       auto i = n.as_integer();
       if (!i) return bad_type;
       double v = static_cast<double>(i->get());
-      if (!in_range(v)) return "value " + std::to_string(i->get()) + " out of range " + RangeText(p);
+      if (!in_range(v))
+        return "value " + std::to_string(i->get()) + " out of range " + RangeText(p);
       *std::get<int64_t*>(p.ptr) = i->get();
       return "";
     }
@@ -319,7 +327,8 @@ struct Loader {
 
   bool Walk(const toml::table& t, const std::string& prefix) {
     for (const auto& [k, node] : t) {
-      const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      const std::string key =
+          prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       auto it = params.find(key);
       if (it == params.end()) {
         if (const toml::table* sub = node.as_table()) {
@@ -413,8 +422,8 @@ dgkit::Result<Scenario> LoadScenarioFile(const std::string& path) {
   }
   auto base = Preset(preset);
   if (!base.ok())
-    return dgkit::Status::Error(path + ":" + std::to_string(preset_line) + ": key 'preset': " +
-                                base.message());
+    return dgkit::Status::Error(path + ":" + std::to_string(preset_line) +
+                                ": key 'preset': " + base.message());
   Scenario s = base.value();
   const std::string default_ephemeris = s.gnss.ephemeris;
   Loader loader;

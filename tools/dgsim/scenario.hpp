@@ -21,12 +21,12 @@ struct TimeParams {
 };
 
 struct SiteParams {
-  double origin_lat_deg = 23.0;    // project origin (m frame = ENU here), near Tainan
+  double origin_lat_deg = 23.0;  // project origin (m frame = ENU here), near Tainan
   double origin_lon_deg = 120.22;
-  double origin_h_m = 25.0;        // ellipsoidal height of the terrain at the origin
-  double terrain_slope_east = 0.002;   // dU/dE of the terrain plane (m frame)
-  double terrain_slope_north = -0.001; // dU/dN
-  double zone_size_m = 3000.0;         // square test zone centred on the origin
+  double origin_h_m = 25.0;              // ellipsoidal height of the terrain at the origin
+  double terrain_slope_east = 0.002;     // dU/dE of the terrain plane (m frame)
+  double terrain_slope_north = -0.001;   // dU/dN
+  double zone_size_m = 3000.0;           // square test zone centred on the origin
   double control_field_size_m = 1500.0;  // square control field (GCPs) centred on the origin
   int64_t gcp_count = 36;
   int64_t check_count = 40;
@@ -40,19 +40,19 @@ struct FlightParams {
   double height_agl_m = 300.0;  // above the terrain at the block centre; constant U in m
   double forward_overlap = 0.8;
   double side_overlap = 0.4;
-  double line_azimuth_deg = 0.0;  // course of the first line, clockwise from north (m frame)
+  double line_azimuth_deg = 0.0;   // course of the first line, clockwise from north (m frame)
   double block_length_m = 3000.0;  // along the lines, centred on block_center
   double block_width_m = 1500.0;   // across the lines
   double block_center_e_m = 0.0;
   double block_center_n_m = 0.0;
-  double run_in_m = 200.0;       // straight flight before and after the block on every line
-  double max_bank_deg = 45.0;    // turns needing more are a scenario error
-  double roll_in_s = 3.0;        // time to roll into / out of a turn
-  bool launch = true;            // static on the runway, take-off roll, climb; else start in the air
-  double static_s = 30.0;        // static time on the runway before the take-off roll
+  double run_in_m = 200.0;     // straight flight before and after the block on every line
+  double max_bank_deg = 45.0;  // turns needing more are a scenario error
+  double roll_in_s = 3.0;      // time to roll into / out of a turn
+  bool launch = true;          // static on the runway, take-off roll, climb; else start in the air
+  double static_s = 30.0;      // static time on the runway before the take-off roll
   double takeoff_roll_s = 12.0;
   double climb_rate_mps = 5.0;
-  double level_off_s = 10.0;     // straight and level before the first line's run-in
+  double level_off_s = 10.0;  // straight and level before the first line's run-in
   double angle_of_attack_deg = 2.0;
   double imu_height_agl_m = 1.0;  // IMU height above the runway while on the ground
   double end_s = 10.0;            // straight flight after the last line
@@ -60,25 +60,25 @@ struct FlightParams {
 
 struct WindParams {
   double mean_speed_mps = 5.0;
-  double from_deg = 240.0;       // meteorological: direction the wind blows from
-  double gust_sigma_mps = 0.8;   // rms of the horizontal gust velocity (vertical: half)
-  int64_t gust_seed = 3;         // gust phases and periods (part of the scenario)
+  double from_deg = 240.0;      // meteorological: direction the wind blows from
+  double gust_sigma_mps = 0.8;  // rms of the horizontal gust velocity (vertical: half)
+  int64_t gust_seed = 3;        // gust phases and periods (part of the scenario)
 };
 
 struct VibrationParams {
-  double angular_rms_deg = 0.01;   // per Euler angle
-  double linear_rms_mps2 = 0.15;   // per axis, of the acceleration
+  double angular_rms_deg = 0.01;  // per Euler angle
+  double linear_rms_mps2 = 0.15;  // per axis, of the acceleration
   std::vector<double> frequencies_hz = {13.0, 19.0, 27.0};
   int64_t seed = 5;  // vibration phases (part of the scenario)
 };
 
 struct ImuParams {
   std::string model = "ADIS16488";  // "ADIS16488" or "MMQ-G"
-  int64_t dec_rate = 11;             // ADIS16488: ODR = 2460 / (dec_rate + 1)
-  double rate_hz = 200.0;            // MMQ-G output rate (assumed; the ICD is not public)
-  double sample_clock_ppm = 10.0;    // IMU oscillator error: the true ODR is nominal·(1+ppm)
+  int64_t dec_rate = 11;            // ADIS16488: ODR = 2460 / (dec_rate + 1)
+  double rate_hz = 200.0;           // MMQ-G output rate (assumed; the ICD is not public)
+  double sample_clock_ppm = 10.0;   // IMU oscillator error: the true ODR is nominal·(1+ppm)
   double first_sample_offset_s = 0.000313;
-  bool errors = true;                // false: the device output is the error-free truth
+  bool errors = true;  // false: the device output is the error-free truth
   // Gyroscopes (paper Figure 9).
   double gyro_initial_bias_dps = 0.2;
   double gyro_bias_instability_dph = 6.25;
@@ -91,7 +91,7 @@ struct ImuParams {
   double accel_bias_instability_mg = 0.1;
   double accel_vrw_mg_rthr = 2.9;
   double accel_misalignment_deg = 0.1;
-  double accel_scale_factor_ppm = 3000.0;  // 1 sigma, assumed
+  double accel_scale_factor_ppm = 3000.0;         // 1 sigma, assumed
   double accel_quant_mps = 200.0 / 2147483648.0;  // delta-velocity LSB
   // Flicker approximation of bias instability: Gauss-Markov terms, two per decade.
   double bias_corr_min_s = 0.01;
@@ -127,13 +127,13 @@ struct MountingParams {
 };
 
 struct ClockParams {
-  double mono_at_start_s = 1234.5;   // logger CLOCK_MONOTONIC at the scenario start
-  double drift_ppm = 12.0;           // logger oscillator frequency error
+  double mono_at_start_s = 1234.5;  // logger CLOCK_MONOTONIC at the scenario start
+  double drift_ppm = 12.0;          // logger oscillator frequency error
   double drift_rate_ppm_per_h = 0.3;
-  double gpio_latency_us = 8.0;      // mean kernel timestamp latency of a GPIO edge
-  double gpio_jitter_us = 2.0;       // 1 sigma of that latency
-  double pps_jitter_ns = 20.0;       // receiver PPS edge vs the true GPS second, 1 sigma
-  double dr_latency_us = 0.0;        // ADIS DR edge after the sample instant
+  double gpio_latency_us = 8.0;  // mean kernel timestamp latency of a GPIO edge
+  double gpio_jitter_us = 2.0;   // 1 sigma of that latency
+  double pps_jitter_ns = 20.0;   // receiver PPS edge vs the true GPS second, 1 sigma
+  double dr_latency_us = 0.0;    // ADIS DR edge after the sample instant
 };
 
 struct GnssParams {
@@ -141,12 +141,12 @@ struct GnssParams {
 };
 
 struct BundleParams {
-  double position_sigma_m = 0.02;      // "bundle adjustment result": true EOP + this noise
+  double position_sigma_m = 0.02;  // "bundle adjustment result": true EOP + this noise
   double attitude_sigma_deg = 0.003;
 };
 
 struct OutputParams {
-  double antenna_rate_hz = 10.0;   // antenna.csv at GPS-time multiples of 1/rate
+  double antenna_rate_hz = 10.0;  // antenna.csv at GPS-time multiples of 1/rate
 };
 
 struct Scenario {

@@ -16,13 +16,13 @@ namespace {
 
 constexpr std::array<double, 4> kGl4X = {-0.8611363115940526, -0.3399810435848563,
                                          0.3399810435848563, 0.8611363115940526};
-constexpr std::array<double, 4> kGl4W = {0.3478548451374538, 0.6521451548625461,
-                                         0.6521451548625461, 0.3478548451374538};
+constexpr std::array<double, 4> kGl4W = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                         0.3478548451374538};
 
-#define DGSIM_TRY(expr)                     \
-  do {                                      \
-    dgkit::Status _st = (expr);             \
-    if (!_st.ok()) return _st;              \
+#define DGSIM_TRY(expr)         \
+  do {                          \
+    dgkit::Status _st = (expr); \
+    if (!_st.ok()) return _st;  \
   } while (0)
 
 std::string Vec3Toml(const Eigen::Vector3d& v) {
@@ -57,7 +57,8 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   std::error_code ec;
   fs::create_directories(fs::path(out_dir) / "truth", ec);
   fs::create_directories(fs::path(out_dir) / "devices", ec);
-  if (ec) return dgkit::Status::Error(out_dir + ": cannot create the output directory: " + ec.message());
+  if (ec)
+    return dgkit::Status::Error(out_dir + ": cannot create the output directory: " + ec.message());
   const std::string tdir = out_dir + "/truth/", ddir = out_dir + "/devices/";
 
   auto built = Truth::Build(s);
@@ -67,7 +68,8 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   RunSummary sum;
   sum.duration_s = truth.duration_s();
   sum.lines = static_cast<int>(truth.lines().size());
-  for (const auto& L : truth.lines()) sum.max_bank_deg = std::max(sum.max_bank_deg, L.max_bank_deg_next_turn);
+  for (const auto& L : truth.lines())
+    sum.max_bank_deg = std::max(sum.max_bank_deg, L.max_bank_deg_next_turn);
   const double t0 = truth.start_time().seconds();
 
   DGSIM_TRY(WriteTextFile(out_dir + "/scenario.toml", ScenarioToToml(s)));
@@ -148,14 +150,15 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       bias.EndRow();
       next_bias_t += 1.0;
     }
-    edges.push_back({EdgeLine::kDataReady, k + 1, t,
-                     clock.StampNs(t + s.clock.dr_latency_us * 1e-6)});
+    edges.push_back(
+        {EdgeLine::kDataReady, k + 1, t, clock.StampNs(t + s.clock.dr_latency_us * 1e-6)});
     ++sum.imu_samples;
   }
   DGSIM_TRY(traj.Close());
   DGSIM_TRY(dev.Close());
   DGSIM_TRY(bias.Close());
-  if (adis) DGSIM_TRY(WriteBinaryFile(ddir + "imu_adis16488.bin", adis_bin.data(), adis_bin.size()));
+  if (adis)
+    DGSIM_TRY(WriteBinaryFile(ddir + "imu_adis16488.bin", adis_bin.data(), adis_bin.size()));
 
   // ---- Antenna path at GPS-time multiples of 1/rate ----
   {
@@ -287,16 +290,26 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     m << "exposure_delay_s = " << FormatDouble(s.camera.exposure_delay_s) << "\n";
     m << "exposure_jitter_s = " << FormatDouble(s.camera.exposure_jitter_s) << "\n";
     m << "hotshoe_latency_s = " << FormatDouble(s.camera.hotshoe_latency_s) << "\n";
-    m << "# IMU sensor axes = b (identity)\nR_s_b = " << MatToml(Eigen::Matrix3d::Identity()) << "\n";
+    m << "# IMU sensor axes = b (identity)\nR_s_b = " << MatToml(Eigen::Matrix3d::Identity())
+      << "\n";
     DGSIM_TRY(WriteTextFile(tdir + "mounting.toml", m.str()));
 
     std::ostringstream c;
     const CameraParams& cp = s.camera;
     c << "# dgsim true camera (Australis / Fraser 1997; mm, y up, from the image centre)\n";
-    c << "model = \"" << cp.model << "\"\nwidth_px = " << cp.width_px << "\nheight_px = " << cp.height_px << "\n";
-    for (auto [k, v] : {std::pair{"pixel_mm", cp.pixel_mm}, {"c_mm", cp.c_mm}, {"xp_mm", cp.xp_mm},
-                        {"yp_mm", cp.yp_mm}, {"k1", cp.k1}, {"k2", cp.k2}, {"k3", cp.k3},
-                        {"p1", cp.p1}, {"p2", cp.p2}, {"b1", cp.b1}, {"b2", cp.b2}})
+    c << "model = \"" << cp.model << "\"\nwidth_px = " << cp.width_px
+      << "\nheight_px = " << cp.height_px << "\n";
+    for (auto [k, v] : {std::pair{"pixel_mm", cp.pixel_mm},
+                        {"c_mm", cp.c_mm},
+                        {"xp_mm", cp.xp_mm},
+                        {"yp_mm", cp.yp_mm},
+                        {"k1", cp.k1},
+                        {"k2", cp.k2},
+                        {"k3", cp.k3},
+                        {"p1", cp.p1},
+                        {"p2", cp.p2},
+                        {"b1", cp.b1},
+                        {"b2", cp.b2}})
       c << k << " = " << FormatDouble(v) << "\n";
     DGSIM_TRY(WriteTextFile(tdir + "camera.toml", c.str()));
 

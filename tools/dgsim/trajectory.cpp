@@ -13,13 +13,11 @@ namespace {
 constexpr double kG0 = 9.80665;  // coordinated-turn bank uses standard gravity
 
 // 8-point Gauss-Legendre nodes and weights on [-1, 1].
-constexpr std::array<double, 8> kGlX = {-0.9602898564975363, -0.7966664774136267,
-                                        -0.5255324099163290, -0.1834346424956498,
-                                        0.1834346424956498,  0.5255324099163290,
-                                        0.7966664774136267,  0.9602898564975363};
-constexpr std::array<double, 8> kGlW = {0.1012285362903763, 0.2223810344533745,
-                                        0.3137066458778873, 0.3626837833783620,
-                                        0.3626837833783620, 0.3137066458778873,
+constexpr std::array<double, 8> kGlX = {
+    -0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+    0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> kGlW = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                        0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                                         0.2223810344533745, 0.1012285362903763};
 constexpr double kPanelS = 0.5;  // quadrature panel length
 
@@ -230,8 +228,8 @@ Eigen::Vector2d Truth::TurnDisplacement(double chi0, double rate, double t_ramp,
     for (int k = 0; k < 8; ++k) {
       const double t = 0.5 * (a + b) + 0.5 * (b - a) * kGlX[k];
       Jet vE, vN, psi, Vh, g;
-      AirKinematics<Jet>(chi.ValueJet(t), Jet(V), Jet(0.0), Jet(1.0), wind_en_, &vE, &vN, &psi,
-                         &Vh, &g);
+      AirKinematics<Jet>(chi.ValueJet(t), Jet(V), Jet(0.0), Jet(1.0), wind_en_, &vE, &vN, &psi, &Vh,
+                         &g);
       sum += 0.5 * (b - a) * kGlW[k] * Eigen::Vector2d(vE.value(), vN.value());
       max_bank = std::max(max_bank, std::abs(std::atan(V * psi.d(1) / kG0)));
     }
@@ -253,7 +251,8 @@ dgkit::Status Truth::PlanFlight() {
   const double across = cam.width_px * cam.pixel_mm / cam.c_mm * f.height_agl_m;
   const double spacing = (1.0 - f.side_overlap) * across;
   int n_lines = 1;
-  if (f.block_width_m > across) n_lines = static_cast<int>(std::ceil((f.block_width_m - across) / spacing - 1e-9)) + 1;
+  if (f.block_width_m > across)
+    n_lines = static_cast<int>(std::ceil((f.block_width_m - across) / spacing - 1e-9)) + 1;
   const double U_flight = TerrainU(centre.x(), centre.y()) + f.height_agl_m;
   const double half = 0.5 * f.block_length_m + f.run_in_m;
   const Eigen::Vector2d line0_start = centre + (-(n_lines - 1) * 0.5 * spacing) * u_c - half * u_a;
@@ -347,7 +346,8 @@ dgkit::Status Truth::PlanFlight() {
         return TurnDisplacement(chi, sign * r, Tr, kPi / r - Tr, 0, b).dot(u_c);
       };
       if (cross(hi, &bank) > spacing)
-        return fail("flight.side_overlap", "line spacing too small for a U-turn; reduce flight.roll_in_s");
+        return fail("flight.side_overlap",
+                    "line spacing too small for a U-turn; reduce flight.roll_in_s");
       for (int it = 0; it < 80; ++it) {
         const double mid = 0.5 * (lo + hi);
         (cross(mid, &bank) > spacing ? lo : hi) = mid;
@@ -384,7 +384,12 @@ dgkit::Result<Truth> Truth::Build(const Scenario& s) {
     double sec;
     char sep;
     std::sscanf(s.time.start.c_str(), "%d-%d-%d%c%d:%d:%lf", &y, &mo, &d, &sep, &h, &mi, &sec);
-    c = {y, mo, d, h, mi, static_cast<int32_t>(std::floor(sec)),
+    c = {y,
+         mo,
+         d,
+         h,
+         mi,
+         static_cast<int32_t>(std::floor(sec)),
          static_cast<int64_t>(std::llround((sec - std::floor(sec)) * 1e9))};
   }
   auto t0 = dgkit::FromGpsCalendar(c);

@@ -60,13 +60,13 @@ class Piecewise {
 // The state of the IMU centre at one instant (t = seconds since the scenario start).
 struct ImuState {
   double t = 0;
-  Eigen::Vector3d p_m, v_m, a_m;   // position, velocity, acceleration in m (ENU at origin)
-  Eigen::Vector3d r_e, v_e, a_e;   // same in ECEF
+  Eigen::Vector3d p_m, v_m, a_m;  // position, velocity, acceleration in m (ENU at origin)
+  Eigen::Vector3d r_e, v_e, a_e;  // same in ECEF
   Eigen::Matrix3d R_b_m, R_b_e;
-  Eigen::Vector3d rpy_n0;          // roll, pitch, yaw w.r.t. NED at the origin (generating angles)
-  Eigen::Vector3d w_eb_b;          // body rate w.r.t. the Earth (= w.r.t. m)
-  Eigen::Vector3d w_ib_b;          // true angular rate (gyro input)
-  Eigen::Vector3d f_b;             // true specific force (accelerometer input)
+  Eigen::Vector3d rpy_n0;  // roll, pitch, yaw w.r.t. NED at the origin (generating angles)
+  Eigen::Vector3d w_eb_b;  // body rate w.r.t. the Earth (= w.r.t. m)
+  Eigen::Vector3d w_ib_b;  // true angular rate (gyro input)
+  Eigen::Vector3d f_b;     // true specific force (accelerometer input)
 };
 
 struct PointState {  // a point fixed in the body (antenna phase centre, camera centre)
@@ -74,7 +74,7 @@ struct PointState {  // a point fixed in the body (antenna phase centre, camera 
 };
 
 struct CameraState {
-  Eigen::Vector3d p_m;      // perspective centre in m
+  Eigen::Vector3d p_m;  // perspective centre in m
   Eigen::Vector3d r_e;
   Eigen::Matrix3d R_c_m;    // camera -> m
   Eigen::Vector3d opk_rad;  // R_c_m = Rx(omega) Ry(phi) Rz(kappa)
@@ -82,7 +82,7 @@ struct CameraState {
 
 // One photogrammetric line as flown (plan values, without gusts).
 struct FlightLine {
-  int index = 0;          // in flight order
+  int index = 0;  // in flight order
   double t_start = 0, t_end = 0;
   double course_rad = 0;  // over ground
   double ground_speed_mps = 0;
