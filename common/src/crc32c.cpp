@@ -53,11 +53,8 @@ uint32_t PortableUpdate(uint32_t reg, const uint8_t* p, size_t n) {
 #if DGKIT_CRC32C_X86
 __attribute__((target("sse4.2"))) uint32_t HardwareUpdate(uint32_t reg, const uint8_t* p,
                                                           size_t n) {
-  // Align to 8 bytes first so the 64-bit loads are aligned (faster on older cores).
-  while (n > 0 && (reinterpret_cast<uintptr_t>(p) & 7u) != 0) {
-    reg = _mm_crc32_u8(reg, *p++);
-    --n;
-  }
+  // Unaligned 8-byte loads cost nothing extra on the cores that have SSE4.2; short records
+  // (the common case) would lose more to an alignment prologue than they gain.
 #if defined(__x86_64__)
   uint64_t reg64 = reg;
   while (n >= 8) {
@@ -76,7 +73,14 @@ __attribute__((target("sse4.2"))) uint32_t HardwareUpdate(uint32_t reg, const ui
     p += 4;
     n -= 4;
   }
-  while (n-- > 0) reg = _mm_crc32_u8(reg, *p++);
+  if (n >= 2) {
+    uint16_t half;
+    __builtin_memcpy(&half, p, 2);
+    reg = _mm_crc32_u16(reg, half);
+    p += 2;
+    n -= 2;
+  }
+  if (n > 0) reg = _mm_crc32_u8(reg, *p);
   return reg;
 }
 
