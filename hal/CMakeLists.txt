@@ -2,6 +2,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 add_library(dgkit_hal STATIC src/real_clock.cpp src/termios_stream.cpp src/spidev_bus.cpp
+                             src/virtual_clock.cpp src/sim_devices.cpp
                              src/gpiod_edge_events.cpp src/socketcan_bus.cpp)
 add_library(dgkit::hal ALIAS dgkit_hal)
 target_include_directories(dgkit_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -23,6 +23,11 @@ class Clock {
   virtual ~Clock() = default;
   virtual MonoTime Now() = 0;
   virtual void SleepUntil(MonoTime t) = 0;
+  // A thread that will wait on this clock announces itself before it starts, and leaves when
+  // it ends. The real clock ignores this; the virtual clock advances time only when every
+  // participant waits (hal/sim.hpp).
+  virtual void AddParticipant() {}
+  virtual void RemoveParticipant() {}
 };
 
 // A serial or USB byte stream (u-blox, MMQ-G).
@@ -40,6 +45,9 @@ class ByteStream {
   virtual Status Reopen() = 0;
   virtual const char* name() const = 0;
 };
+
+// True when `baud` is one of the standard serial speeds dgkit supports (9600 .. 921600).
+bool IsSupportedBaud(uint32_t baud);
 
 // One full-duplex transfer of 16-bit words, each word its own chip-select cycle when
 // cs_change_between_words is set (the ADIS16488 framing), with a stall after each word.

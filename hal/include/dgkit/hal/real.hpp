@@ -38,9 +38,6 @@ class TermiosStream final : public ByteStream {
   int fd_ = -1;
 };
 
-// True when `baud` is one of the POSIX/Linux termios speeds dgkit supports (9600 .. 921600).
-bool IsSupportedBaud(uint32_t baud);
-
 }  // namespace dgkit::hal
 
 struct spi_ioc_transfer;  // <linux/spi/spidev.h>

@@ -1,0 +1,58 @@
+#include "dgkit/hal/sim.hpp"
+
+namespace dgkit::hal {
+
+MonoTime VirtualClock::Now() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return now_;
+}
+
+bool VirtualClock::stopped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return stopped_;
+}
+
+int VirtualClock::participants() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return participants_;
+}
+
+void VirtualClock::AdvanceLocked() {
+  if (stopped_ || participants_ == 0 || blocked_ < participants_ || waiting_.empty()) return;
+  // Everyone waits. If the earliest wake-up is already due its owner is about to run; else jump.
+  const int64_t earliest = waiting_.begin()->first;
+  if (earliest > now_.ns) {
+    now_ = MonoTime{earliest};
+    cv_.notify_all();
+  }
+}
+
+void VirtualClock::SleepUntil(MonoTime t) {
+  std::unique_lock<std::mutex> lock(mu_);
+  if (stopped_ || t <= now_) return;
+  auto it = waiting_.emplace(t.ns, 0);
+  ++blocked_;
+  AdvanceLocked();
+  cv_.wait(lock, [&] { return stopped_ || now_ >= t; });
+  waiting_.erase(it);
+  --blocked_;
+}
+
+void VirtualClock::AddParticipant() {
+  std::lock_guard<std::mutex> lock(mu_);
+  ++participants_;
+}
+
+void VirtualClock::RemoveParticipant() {
+  std::lock_guard<std::mutex> lock(mu_);
+  --participants_;
+  AdvanceLocked();
+}
+
+void VirtualClock::Stop() {
+  std::lock_guard<std::mutex> lock(mu_);
+  stopped_ = true;
+  cv_.notify_all();
+}
+
+}  // namespace dgkit::hal
