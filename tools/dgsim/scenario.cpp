@@ -175,6 +175,7 @@ void UseHeight(Scenario& s, double h) {
   } else {
     s.flight.block_length_m = 3000.0;  // a 3 km x 1.4 km strip over the control field: ~10 min
     s.flight.block_width_m = 1400.0;
+    s.flight.run_in_m = 300.0;
   }
 }
 
