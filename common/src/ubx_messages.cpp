@@ -168,9 +168,15 @@ Result<RxmSfrb> DecodeRxmSfrb(std::span<const uint8_t> p) {
   RxmSfrb m;
   m.channel = p[0];
   m.svid = p[1];
-  // Only the low 24 bits are data; the top byte is the sign extension of bit 23 (gpsd masks it
-  // the same way).
-  for (size_t i = 0; i < 10; ++i) m.words[i] = At<uint32_t>(p, 2 + 4 * i) & 0x00FFFFFFu;
+  // GPS: only the low 24 bits are data, the top byte is the sign extension of bit 23 (gpsd
+  // masks it the same way). SBAS: the 250-bit message fills the words' full 32 bits (RTKLIB's
+  // sbsdecodemsg reads all of them; on ubx_20080526.ubx half of the SBAS top bytes are not a
+  // sign extension), so nothing is masked.
+  const uint32_t mask = m.is_sbas() ? 0xFFFFFFFFu : 0x00FFFFFFu;
+  for (size_t i = 0; i < 10; ++i) {
+    m.raw_words[i] = At<uint32_t>(p, 2 + 4 * i);
+    m.words[i] = m.raw_words[i] & mask;
+  }
   return m;
 }
 
@@ -369,7 +375,7 @@ json ToJson(const RxmRaw& m) {
 }
 
 json ToJson(const RxmSfrb& m) {
-  return {{"channel", m.channel}, {"svid", m.svid}, {"words", m.words}};
+  return {{"channel", m.channel}, {"svid", m.svid}, {"sbas", m.is_sbas()}, {"words", m.words}};
 }
 
 json ToJson(const RxmRawx& m) {

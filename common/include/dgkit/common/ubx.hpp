@@ -54,6 +54,7 @@ struct FramerStats {
   uint64_t garbage_bytes = 0;     // bytes outside any good frame (NMEA, noise, damaged frames)
   uint64_t checksum_errors = 0;   // complete candidates whose checksum failed
   uint64_t oversize_lengths = 0;  // sync + length > kMaxPayloadBytes, rejected as garbage
+  bool operator==(const FramerStats&) const = default;
 };
 
 // A frame that started but did not complete before Finish().
@@ -61,6 +62,7 @@ struct TruncatedTail {
   uint64_t offset = 0;         // stream offset of its 0xB5
   uint64_t bytes_present = 0;  // bytes from the 0xB5 to the end of input
   uint64_t frame_bytes = 0;    // the size the frame would have had; 0 if the length was not read
+  bool operator==(const TruncatedTail&) const = default;
 };
 
 class Framer {
@@ -96,6 +98,8 @@ class Framer {
   const FramerStats& stats() const { return stats_; }
   // Set after Finish() and once Next() has returned false.
   const std::optional<TruncatedTail>& truncated_tail() const { return tail_; }
+  // Bytes allocated for the internal buffer (for memory-bound tests).
+  size_t buffer_capacity() const { return buf_.capacity(); }
 
  private:
   enum class Verdict { kFrame, kNotFrame, kOversize, kBadChecksum, kNeedMore };

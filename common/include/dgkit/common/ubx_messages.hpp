@@ -141,8 +141,11 @@ struct RxmRaw {
 struct RxmSfrb {
   uint8_t channel = 0;
   uint8_t svid = 0;
-  // The low 24 bits of each word, top byte masked (it carries no data; docs/ubx.md).
+  // The data bits of each word (docs/ubx.md): for GPS the low 24 bits (the top byte, a sign
+  // extension, is masked); for SBAS (svid >= 120) all 32 bits, which carry the message.
   std::array<uint32_t, 10> words{};
+  std::array<uint32_t, 10> raw_words{};  // as the receiver sent them
+  bool is_sbas() const { return svid >= 120; }
 };
 
 // RXM-RAWX (02 15), 16 + 32*numMeas bytes (u-blox 8+).
