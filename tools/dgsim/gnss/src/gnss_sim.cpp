@@ -125,6 +125,7 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
   res.shift = ComputeNavTimeShift(source, cfg.start);
   res.nav = ShiftNav(*nav_raw, res.shift);
   for (auto& e : res.nav.ephemerides) e = QuantizeLnav(e);
+  res.nav.header = QuantizeLnavHeader(res.nav.header);
   res.nav.header.leap_seconds = GpsMinusUtcSeconds(cfg.start);
   {
     int usable = 0;

@@ -155,6 +155,19 @@ LnavEphemeris QuantizeLnav(const LnavEphemeris& in) {
   return e;
 }
 
+NavHeader QuantizeLnavHeader(const NavHeader& in) {
+  NavHeader h = in;
+  static const int kAlphaExp[4] = {-30, -27, -24, -24}, kBetaExp[4] = {11, 14, 16, 16};
+  for (int i = 0; i < 4; ++i) {
+    h.iono_alpha[i] = Quant(h.iono_alpha[i], kAlphaExp[i]);
+    h.iono_beta[i] = Quant(h.iono_beta[i], kBetaExp[i]);
+  }
+  h.utc_a0_s = Quant(h.utc_a0_s, -30);
+  h.utc_a1_s_per_s = Quant(h.utc_a1_s_per_s, -50);
+  h.utc_tot_s = static_cast<int>(Count(h.utc_tot_s, 12) * 4096);
+  return h;
+}
+
 uint32_t LnavParity(uint32_t data24, int d29s, int d30s) {
   auto d = [&](int i) { return static_cast<int>((data24 >> (24 - i)) & 1); };
   auto x = [&](std::initializer_list<int> idx) {

@@ -108,9 +108,11 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
   const bool first = !started_;
   started_ = true;
   next_tag_ = next_tag_ + interval_ns_;
-  // True reception time on the ns grid; the bias actually used is the exact difference.
+  // True reception time on the ns grid. The measurement equations use the exact bias: the
+  // geometry at a time off by < 0.5 ns is off by < 0.5 um, while rounding the bias itself
+  // would add 15 cm of clock jitter between epochs (inconsistent with the Doppler).
   ep.t_true = GpsTime{ep.tag.ns - static_cast<int64_t>(std::llround(bias_s_ * 1e9))};
-  const double b = static_cast<double>(ep.tag - ep.t_true) * 1e-9;
+  const double b = bias_s_;
   ep.clock_bias_s = b;
   ep.clock_drift = drift_;
   const double t_s = static_cast<double>(ep.tag - start_) * 1e-9;

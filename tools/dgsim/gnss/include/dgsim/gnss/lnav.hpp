@@ -21,6 +21,10 @@ namespace dgkit::dgsim {
 // so that the simulator's truth, the subframes and the written RINEX agree exactly.
 LnavEphemeris QuantizeLnav(const LnavEphemeris& eph);
 
+// The header's Klobuchar and UTC parameters rounded to their subframe 4 page 18 LSBs (RINEX 2
+// prints them with 4 digits only).
+NavHeader QuantizeLnavHeader(const NavHeader& header);
+
 // The six parity bits D25..D30 of source data bits d1..d24 (d1 = bit 23 of data24), after a
 // word that ended with D29*, D30*.
 uint32_t LnavParity(uint32_t data24, int d29_star, int d30_star);

@@ -75,7 +75,7 @@ struct ReceiverNoiseConfig {
 struct SlipOutageConfig {
   double random_slip_rate_per_s = 2e-5;  // per tracked satellite
   double turn_tilt_deg = 30.0;           // tilt above which sharp-turn slips can occur
-  double turn_slip_prob_per_s = 0.05;    // per satellite, while tilt > turn_tilt_deg
+  double turn_slip_prob_per_s = 0.2;     // per satellite, while tilt > turn_tilt_deg
   double outage_tilt_deg = 45.0;         // tilt above which only `outage_max_sats` remain
   int outage_max_sats = 3;
   double reacquire_s = 2.0;  // time a lost satellite needs to be tracked again
