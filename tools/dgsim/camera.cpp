@@ -20,6 +20,10 @@ std::optional<Eigen::Vector2d> CameraModel::ProjectCamera(const Eigen::Vector3d&
   if (!(X_c.z() < -1.0)) return std::nullopt;  // behind or at the camera
   const double xu = -p_.c_mm * X_c.x() / X_c.z();
   const double yu = -p_.c_mm * X_c.y() / X_c.z();
+  // The distortion polynomial describes the lens only over the format; far outside it is not
+  // monotonic. Points whose ideal image lies beyond 1.25 x the half-format are not imaged.
+  const double half_w = 0.5 * p_.width_px * p_.pixel_mm, half_h = 0.5 * p_.height_px * p_.pixel_mm;
+  if (std::abs(xu) > 1.25 * half_w || std::abs(yu) > 1.25 * half_h) return std::nullopt;
   // Solve xb + dx(xb, yb) = xu: the correction is a small contraction over the format.
   double xb = xu, yb = yu;
   for (int it = 0; it < 100; ++it) {

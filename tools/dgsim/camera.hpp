@@ -27,7 +27,8 @@ class CameraModel {
   // The Australis correction (dx, dy) at a measured point relative to the principal point.
   Eigen::Vector2d Correction(double xb, double yb) const;
   // Measured image coordinates (mm, y up, from the image centre) of a camera-frame point, or
-  // nothing if the point is not in front of the camera.
+  // nothing if the point is not in front of the camera (Zc < -1 m) or its ideal image lies beyond
+  // 1.25 x the half-format (where the distortion polynomial no longer describes the lens).
   std::optional<Eigen::Vector2d> ProjectCamera(const Eigen::Vector3d& X_c) const;
   Eigen::Vector2d MmToPixel(const Eigen::Vector2d& xy_mm) const;
   // Inside the image area [-0.5, W-0.5] x [-0.5, H-0.5] px.

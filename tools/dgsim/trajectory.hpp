@@ -74,10 +74,10 @@ struct PointState {  // a point fixed in the body (antenna phase centre, camera 
 };
 
 struct CameraState {
-  Eigen::Vector3d p_m;  // perspective centre in m
-  Eigen::Vector3d r_e;
-  Eigen::Matrix3d R_c_m;    // camera -> m
-  Eigen::Vector3d opk_rad;  // R_c_m = Rx(omega) Ry(phi) Rz(kappa)
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();  // perspective centre in m
+  Eigen::Vector3d r_e = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_c_m = Eigen::Matrix3d::Identity();  // camera -> m
+  Eigen::Vector3d opk_rad = Eigen::Vector3d::Zero();    // R_c_m = Rx(omega) Ry(phi) Rz(kappa)
 };
 
 // One photogrammetric line as flown (plan values, without gusts).
