@@ -141,7 +141,10 @@ std::vector<Param> Schema(Scenario& s) {
 
 Scenario Base() {
   Scenario s;
-  s.gnss.ephemeris = DGSIM_DEFAULT_EPHEMERIS;
+  // The shared GEONET broadcast ephemeris when it is there; a preset without it is still valid
+  // (the GNSS step then has to be given a file).
+  const std::filesystem::path e = std::filesystem::path(DGSIM_DEFAULT_EPHEMERIS).lexically_normal();
+  if (std::filesystem::is_regular_file(e)) s.gnss.ephemeris = e.string();
   return s;
 }
 
