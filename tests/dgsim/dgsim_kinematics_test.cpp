@@ -175,5 +175,39 @@ TEST(DgsimKinematics, StaticStartIsStaticAndLevelFlightFeelsGravity) {
   EXPECT_NEAR(st.f_b.norm(), Eigen::Vector3d(gx, gy, gz).norm(), 1e-9);
 }
 
+TEST(DgsimKinematics, WindMakesGroundSpeedAndCrabDifferByLineAndTurnsAreBanked) {
+  const Truth truth = BuildOrDie(Preset("UAV-ADIS-300").value());
+  ASSERT_GE(truth.lines().size(), 2u);
+  const FlightLine& a = truth.lines()[0];
+  const FlightLine& b = truth.lines()[1];
+  const ImuState sa = truth.Imu(0.5 * (a.t_start + a.t_end));
+  const ImuState sb = truth.Imu(0.5 * (b.t_start + b.t_end));
+  auto crab_deg = [](const ImuState& st, double course) {
+    double d = st.rpy_n0.z() - course;
+    d = std::remainder(d, 2 * 3.14159265358979323846);
+    return d * 180.0 / 3.14159265358979323846;
+  };
+  std::printf(
+      "  line 0: ground speed %.2f m/s, crab %.2f deg; line 1: %.2f m/s, %.2f deg; "
+      "max bank %.1f deg\n",
+      a.ground_speed_mps, crab_deg(sa, a.course_rad), b.ground_speed_mps,
+      crab_deg(sb, b.course_rad), a.max_bank_deg_next_turn);
+  EXPECT_GT(std::abs(a.ground_speed_mps - b.ground_speed_mps), 1.0);
+  EXPECT_GT(std::abs(crab_deg(sa, a.course_rad)), 2.0);
+  EXPECT_GT(std::abs(crab_deg(sb, b.course_rad)), 2.0);
+  // Coordinated turns: 20..45 deg of bank, and level wings on the lines (only vibration).
+  EXPECT_GT(a.max_bank_deg_next_turn, 20.0);
+  EXPECT_LE(a.max_bank_deg_next_turn, 45.0);
+  EXPECT_LT(std::abs(sa.rpy_n0.x()), 0.1 * 3.14159265358979323846 / 180.0);
+  // Airspeed is held: |v_ground - wind| = 120 km/h on the line (up to gusts and vibration).
+  const Scenario& s = truth.scenario();
+  const double to = (s.wind.from_deg + 180.0) * 3.14159265358979323846 / 180.0;
+  const Eigen::Vector2d w = s.wind.mean_speed_mps * Eigen::Vector2d(std::sin(to), std::cos(to));
+  const Eigen::Vector2d air = Eigen::Vector2d(a.ground_speed_mps * std::sin(a.course_rad),
+                                              a.ground_speed_mps * std::cos(a.course_rad)) -
+                              w;
+  EXPECT_NEAR(air.norm(), 120.0 / 3.6, 1e-9);
+}
+
 }  // namespace
 }  // namespace dgsim
