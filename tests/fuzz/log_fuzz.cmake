@@ -1,4 +1,4 @@
-# libFuzzer target for the log reader (docs/log-format.md, section 10). Clang only, opt-in:
+# libFuzzer target for the log reader (docs/log-format.md, section 11). Clang only, opt-in:
 #   CXX=clang++ CC=clang cmake -S . -B build/log-fuzz -G Ninja -DDGKIT_FUZZ=ON
 # The log sources are compiled into the target itself so they carry the fuzzer's coverage
 # instrumentation; the rest of the build is unaffected.

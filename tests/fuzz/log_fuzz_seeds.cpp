@@ -1,5 +1,5 @@
 // Writes a few small valid logs (one record of every type, a rotated run) into a directory,
-// as the seed corpus of log_reader_fuzz (docs/log-format.md, section 10).
+// as the seed corpus of log_reader_fuzz (docs/log-format.md, section 11).
 #include <cstdio>
 #include <filesystem>
 #include <string>

@@ -1,4 +1,4 @@
-// libFuzzer target for the log reader (docs/log-format.md, section 10). Each input is read
+// libFuzzer target for the log reader (docs/log-format.md, section 11). Each input is read
 // (1) as raw bytes and (2) as a recipe for a well-formed log (records with correct CRCs, then a
 // few byte flips and a cut, all chosen by the input), so the fuzzer reaches valid records, the
 // payload decoders and recovery. Invariants are checked with __builtin_trap() so that any

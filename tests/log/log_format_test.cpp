@@ -62,6 +62,30 @@ TEST(LogFormat, RecordBytesFieldByField) {
   EXPECT_EQ(RecordHeaderCheck(rec.data()), BitwiseCrc32c(rec.data(), 18) & 0xFFFFu);
 }
 
+std::vector<uint8_t> FromHex(std::string_view hex) {
+  std::vector<uint8_t> out;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) {
+    out.push_back(static_cast<uint8_t>(std::stoi(std::string(hex.substr(i, 2)), nullptr, 16)));
+  }
+  return out;
+}
+
+// docs/log-format.md section 9: bytes computed from the spec by an independent script.
+TEST(LogFormat, WorkedExampleFromTheSpec) {
+  const auto header_bytes = FromHex(
+      "8944474c0d0a1a0a0100000000000000000102030405060708090a0b0c0d0e0f00ca9a3b0000000000c0f35e"
+      "e5508018020000007b7dd7a70bf9");
+  const auto record_bytes = FromHex("e74cd9a50700000002007bca9a3b0000000085f468692ae9bf0e");
+  SegmentHeader h;
+  for (int i = 0; i < 16; ++i) h.run_uuid[i] = static_cast<uint8_t>(i);
+  h.start_mono = MonoTime{1'000'000'000};
+  h.start_wall_ns = 1'765'500'000'000'000'000;
+  h.metadata_json = "{}";
+  EXPECT_EQ(*EncodeSegmentHeader(h), header_bytes);
+  EXPECT_EQ(EncodeRecord(RecordType::kNote, 0, 0, MonoTime{1'000'000'123}, Bytes("hi")),
+            record_bytes);
+}
+
 TEST(LogFormat, EmptyAndMaximalPayloads) {
   const auto empty = EncodeRecord(RecordType::kNote, 0, 0, MonoTime{-5}, {});
   ASSERT_EQ(empty.size(), 24u);

@@ -28,7 +28,7 @@
 
 namespace dgkit::log {
 
-// ---- Constants (docs/log-format.md, sections 4, 5, 9) ----
+// ---- Constants (docs/log-format.md, sections 4, 5, 10) ----
 
 inline constexpr std::array<uint8_t, 8> kMagic = {0x89, 'D', 'G', 'L', 0x0D, 0x0A, 0x1A, 0x0A};
 inline constexpr uint16_t kFormatVersion = 1;
