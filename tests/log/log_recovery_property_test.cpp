@@ -282,6 +282,73 @@ TEST_F(LogRecovery, SingleByteCorruptionLosesOnlyThatRecord) {
   EXPECT_GT(in_crc, 0u);
 }
 
+// Directed, exhaustive: every byte of the first and of the last three records of a small log,
+// with three masks each. The last records are where a damaged length could pass for a torn
+// tail; the header check must make it damage.
+TEST(LogRecoveryDirected, EveryByteOfTheEdgeRecords) {
+  TestLog log = BuildLog(31337, 200);
+  std::vector<size_t> targets = {0, log.records.size() - 3, log.records.size() - 2,
+                                 log.records.size() - 1};
+  for (size_t hit : targets) {
+    const Expected& e = log.records[hit];
+    for (uint64_t at = e.offset; at < e.offset + e.size; ++at) {
+      for (uint8_t mask : {uint8_t{0x01}, uint8_t{0x80}, uint8_t{0xFF}}) {
+        log.bytes[at] ^= mask;
+        auto reader = SegmentReader::FromBuffer(log.bytes, "edge");
+        ASSERT_TRUE(reader.ok());
+        std::vector<size_t> want;
+        for (size_t i = 0; i < log.records.size(); ++i) {
+          if (i != hit) want.push_back(i);
+        }
+        ExpectRecords(*reader, log, want, "edge flip at", at);
+        log.bytes[at] ^= mask;
+        ASSERT_EQ(reader->damage().size(), 1u) << "flip at " << at;
+        EXPECT_EQ(reader->damage()[0].begin, e.offset) << "flip at " << at;
+        EXPECT_EQ(reader->damage()[0].end, e.offset + e.size) << "flip at " << at;
+        ASSERT_FALSE(reader->torn_tail().has_value()) << "flip at " << at << " mask " << int(mask);
+      }
+    }
+  }
+}
+
+TEST(LogRecoveryDirected, LengthOfLastRecordPointingPastTheEnd) {
+  TestLog log = BuildLog(8, 50);
+  const Expected& last = log.records.back();
+  log.bytes[last.offset + 9] ^= 0x80;  // payload length + 32768: past the end of the input
+  auto reader = SegmentReader::FromBuffer(log.bytes, "len");
+  ASSERT_TRUE(reader.ok());
+  Record r;
+  size_t n = 0;
+  while (reader->Next(&r)) ++n;
+  EXPECT_EQ(n, 49u);
+  EXPECT_FALSE(reader->torn_tail().has_value()) << "a damaged length is not a torn tail";
+  ASSERT_EQ(reader->damage().size(), 1u);
+  EXPECT_EQ(reader->damage()[0].reason, "header check mismatch");
+  EXPECT_EQ(reader->damage()[0].end, log.bytes.size());
+}
+
+// A damaged length whose header check still passes (a 2^-16 accident, forced here): the record
+// CRC fails, and the reader must resynchronize from the next byte, not jump by the damaged
+// length over the records that follow.
+TEST(LogRecoveryDirected, DamagedLengthWithPassingHeaderCheckIsNotTrusted) {
+  TestLog log = BuildLog(9, 100);
+  const size_t hit = 40;
+  uint8_t* h = log.bytes.data() + log.records[hit].offset;
+  const uint16_t n = bytes::LoadLE<uint16_t>(h + 8);
+  bytes::StoreLE<uint16_t>(h + 8, static_cast<uint16_t>(n + 3000));  // reaches over records
+  bytes::StoreLE<uint16_t>(h + 18, RecordHeaderCheck(h));
+  auto reader = SegmentReader::FromBuffer(log.bytes, "len");
+  ASSERT_TRUE(reader.ok());
+  std::vector<size_t> want;
+  for (size_t i = 0; i < log.records.size(); ++i) {
+    if (i != hit) want.push_back(i);
+  }
+  ExpectRecords(*reader, log, want, "damaged length", 0);
+  ASSERT_EQ(reader->damage().size(), 1u);
+  EXPECT_EQ(reader->damage()[0].reason, "record CRC mismatch");
+  EXPECT_EQ(reader->damage()[0].end, log.records[hit + 1].offset);
+}
+
 TEST_F(LogRecovery, GarbageBetweenRecordsIsSkippedAndReported) {
   const TestLog& log = *log_;
   std::mt19937_64 rng(99);
