@@ -6,7 +6,8 @@
 //   - 1,000 single-byte corruptions: only the record holding that byte is lost, and one damage
 //     range, exactly that record, is reported;
 //   - random garbage, sync-word floods with hostile lengths, hostile header lengths: no crash,
-//     no hang, and the reader's allocations stay bounded (measured by a counting operator new).
+//     no hang, and the reader's allocations stay bounded (measured by a counting operator new);
+//   - and, with the same counter, that Append and Next allocate nothing per record.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include "dgkit/common/bytes.hpp"
 #include "dgkit/common/crc32c.hpp"
 #include "dgkit/common/log_reader.hpp"
+#include "dgkit/common/log_writer.hpp"
 #include "log/log_test_util.hpp"
 
 // ---- Allocation accounting (whole test binary) ----
@@ -27,11 +29,13 @@ namespace {
 std::atomic<int64_t> g_live_bytes{0};
 std::atomic<int64_t> g_peak_bytes{0};
 std::atomic<int64_t> g_largest_block{0};
+std::atomic<int64_t> g_alloc_count{0};
 
 void* CountedAlloc(size_t n) {
   void* p = std::malloc(n + 16);
   if (p == nullptr) throw std::bad_alloc();
   *static_cast<size_t*>(p) = n;
+  g_alloc_count.fetch_add(1);
   const int64_t live = g_live_bytes.fetch_add(static_cast<int64_t>(n)) + static_cast<int64_t>(n);
   int64_t peak = g_peak_bytes.load();
   while (live > peak && !g_peak_bytes.compare_exchange_weak(peak, live)) {
@@ -530,6 +534,43 @@ TEST(LogHostileInput, MutatedValidLogsNeverBreakInvariants) {
     EXPECT_LE(d.records, 20u);
     EXPECT_LT(d.peak_extra_bytes, 64 << 10);
   }
+}
+
+// The hot paths allocate nothing per record: LogWriter::Append (buffer fills and syncs
+// included) and SegmentReader::Next over an intact log.
+TEST(LogHotPath, AppendAndNextDoNotAllocate) {
+  testing::TempDir dir;
+  WriterOptions o;
+  o.directory = dir.path();
+  o.start_mono = MonoTime{0};
+  o.buffer_bytes = LogWriter::kMinBufferBytes;
+  auto w = LogWriter::Open(o);
+  ASSERT_TRUE(w.ok());
+  std::vector<uint8_t> imu(40, 1), ubx(1024, 2);
+  const int64_t before = g_alloc_count.load();
+  for (int i = 0; i < 20000; ++i) {
+    const auto& p = (i % 100 == 0) ? ubx : imu;
+    // 0.5 ms apart: 10 s of capture time, so about 50 syncs and many buffer fills.
+    ASSERT_TRUE(w->Append(RecordType::kImuRaw, 0, 1, MonoTime{int64_t{i} * 500'000}, p).ok());
+  }
+  EXPECT_EQ(g_alloc_count.load() - before, 0);
+  EXPECT_GT(w->counters().syncs, 40u);
+  EXPECT_GT(w->counters().writes, 5u);
+  ASSERT_TRUE(w->Close().ok());
+
+  const TestLog log = BuildLog(3, 5000);
+  auto reader = SegmentReader::FromBuffer(log.bytes);
+  ASSERT_TRUE(reader.ok());
+  auto file_reader = SegmentReader::Open(testing::Segments(dir.path())[0]);
+  ASSERT_TRUE(file_reader.ok());
+  Record r;
+  size_t n = 0, m = 0;
+  const int64_t before_read = g_alloc_count.load();
+  while (reader->Next(&r)) ++n;
+  while (file_reader->Next(&r)) ++m;
+  EXPECT_EQ(g_alloc_count.load() - before_read, 0);
+  EXPECT_EQ(n, 5000u);
+  EXPECT_EQ(m, 20000u);
 }
 
 }  // namespace
