@@ -30,6 +30,13 @@ void VirtualClock::AdvanceLocked() {
 void VirtualClock::SleepUntil(MonoTime t) {
   std::unique_lock<std::mutex> lock(mu_);
   if (stopped_ || t <= now_) return;
+  // Fast path: everyone else already waits and nobody wants to wake before t, so time can jump
+  // straight to t without waking (or switching to) any other thread. Strictly earlier: a
+  // waiter due at t itself must be woken by the slow path.
+  if (blocked_ + 1 == participants_ && (waiting_.empty() || t.ns < waiting_.begin()->first)) {
+    now_ = t;
+    return;
+  }
   auto it = waiting_.emplace(t.ns, 0);
   ++blocked_;
   AdvanceLocked();

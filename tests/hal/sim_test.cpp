@@ -60,6 +60,29 @@ TEST(VirtualClock, ABusyParticipantHoldsTime) {
   EXPECT_EQ(clock.Now().ns, kNsPerSecond);
 }
 
+// Two participants due at the same instant: the second to arrive must wake the first, not jump
+// time silently past it (a deadlock found in development).
+TEST(VirtualClock, EqualWakeUpTimesWakeEveryone) {
+  VirtualClock clock(MonoTime{0});
+  clock.AddParticipant();
+  clock.AddParticipant();
+  std::atomic<int> done{0};
+  auto worker = [&] {
+    clock.SleepUntil(MonoTime{100});
+    clock.SleepUntil(MonoTime{200});
+    ++done;
+    clock.RemoveParticipant();
+  };
+  std::thread a(worker), b(worker);
+  for (int i = 0; i < 200 && done < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const bool finished = done == 2;
+  if (!finished) clock.Stop();  // release the threads so that the test can end
+  a.join();
+  b.join();
+  EXPECT_TRUE(finished);
+  EXPECT_EQ(clock.Now().ns, 200);
+}
+
 TEST(SimEdgeEvents, DeliversEachEdgeAtItsExactKernelTime) {
   VirtualClock clock(MonoTime{0});
   clock.AddParticipant();
