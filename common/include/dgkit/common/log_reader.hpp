@@ -11,6 +11,17 @@
 //   - LogReader: the segments of one run (same run UUID) ordered by segment index as one
 //     stream; missing segment indices are reported.
 // Opening errors are one line "<path>: <reason>".
+//
+// Typical use (what `dgkit dump` needs):
+//   auto reader = LogReader::Open({"/data/run1"});
+//   if (!reader.ok()) { std::cerr << reader.message() << "\n"; return 1; }
+//   Record r;
+//   while (reader->Next(&r)) {
+//     auto json = PayloadToJson(r.type, r.payload);   // log_format.hpp
+//     ...                                             // r.segment_index, r.offset locate it
+//   }
+//   for (const Damage& d : reader->damage()) ...      // path, [begin, end), reason
+//   for (const TornTail& t : reader->torn_tails()) ...
 #pragma once
 
 #include <cstdint>
@@ -129,7 +140,7 @@ class LogReader {
   // opening errors only through read_errors() (a segment that vanished or became unreadable).
   bool Next(Record* record);
 
-  // Accumulated over the segments read so far.
+  // Collected from each segment when it is finished (all of them once Next() returned false).
   const std::vector<Damage>& damage() const;
   const std::vector<TornTail>& torn_tails() const;
   const std::vector<std::string>& read_errors() const;
