@@ -140,7 +140,9 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
   const int leap_s = GpsMinusUtcSeconds(cfg.start);
 
   // ---- rover ----
-  ReceiverSimulator rx(&res.nav, cfg.rover, cfg.seed);
+  ReceiverConfig rover_cfg = cfg.rover;
+  rover_cfg.atmosphere = cfg.atmosphere;
+  ReceiverSimulator rx(&res.nav, rover_cfg, cfg.seed);
   rx.Start(cfg.start);
   Rng pvt_rng(StreamSeed(cfg.seed, kStreamPvt));
   Rng pps_rng(StreamSeed(cfg.seed, kStreamPps));
@@ -284,7 +286,9 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
 
   // ---- base station ----
   if (cfg.simulate_base) {
-    ReceiverSimulator bx(&res.nav, cfg.base, cfg.seed);
+    ReceiverConfig base_cfg = cfg.base;
+    base_cfg.atmosphere = cfg.atmosphere;
+    ReceiverSimulator bx(&res.nav, base_cfg, cfg.seed);
     bx.Start(cfg.start);
     AntennaState base_state;
     base_state.r_e_m = cfg.base_r_e_m;

@@ -137,12 +137,12 @@ double KlobucharDelayM(const NavHeader& h, const Geodetic& rx, const AzEl& azel,
   return delay_s * kSpeedOfLight;
 }
 
-double TroposphereDelayM(const Geodetic& rx, double el_rad) {
+double TroposphereDelayM(const Geodetic& rx, double el_rad, double relative_humidity) {
   if (el_rad <= 0) return 0;
   const double h = std::clamp(rx.h_m, -500.0, 11000.0);
   const double p_hpa = 1013.25 * std::pow(1 - 2.2557e-5 * h, 5.2568);
   const double t_k = 15.0 - 6.5e-3 * h + 273.15;
-  const double rh = 0.7;
+  const double rh = std::clamp(relative_humidity, 0.0, 1.0);
   const double e_hpa = 6.108 * rh * std::exp((17.15 * t_k - 4684.0) / (t_k - 38.45));
   const double zhd =
       0.0022768 * p_hpa / (1 - 0.00266 * std::cos(2 * rx.lat_rad) - 0.00028 * h * 1e-3);

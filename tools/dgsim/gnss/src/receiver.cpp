@@ -19,7 +19,7 @@ double SigmaScale(double cn0_dbhz) {
 
 SignalGeometry ComputeSignalGeometry(const NavHeader& header, const LnavEphemeris& eph,
                                      GpsTime t_rx, const Eigen::Vector3d& r_rx,
-                                     const Eigen::Vector3d& v_rx) {
+                                     const Eigen::Vector3d& v_rx, const AtmosphereConfig& atm) {
   SignalGeometry g;
   const Geodetic geo = EcefToGeodetic(r_rx);
   double tau = 0.075;
@@ -38,8 +38,8 @@ SignalGeometry ComputeSignalGeometry(const NavHeader& header, const LnavEphemeri
     g.range_m = (r_rot - r_rx).norm();
     g.los_e = (r_rot - r_rx) / g.range_m;
     g.azel = AzimuthElevation(geo, g.los_e);
-    g.iono_m = g.azel.el_rad > 0 ? KlobucharDelayM(header, geo, g.azel, t_rx) : 0;
-    g.tropo_m = TroposphereDelayM(geo, g.azel.el_rad);
+    g.iono_m = g.azel.el_rad > 0 ? atm.iono_scale * KlobucharDelayM(header, geo, g.azel, t_rx) : 0;
+    g.tropo_m = TroposphereDelayM(geo, g.azel.el_rad, atm.relative_humidity);
     tau = (g.range_m + g.iono_m + g.tropo_m) / kSpeedOfLight;
   }
   g.sat_clock_m = kSpeedOfLight * (s.clock_s - eph.tgd_s);
@@ -154,8 +154,8 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
     Cand c{prn, {}, 0, 0, 0};
     c.o.prn = prn;
     if (visible) {
-      const SignalGeometry sg =
-          ComputeSignalGeometry(nav_->header, *eph, ep.t_true, ant.r_e_m, ant.v_e_mps);
+      const SignalGeometry sg = ComputeSignalGeometry(nav_->header, *eph, ep.t_true, ant.r_e_m,
+                                                      ant.v_e_mps, config_.atmosphere);
       const double rho = sg.range_m, iono = sg.iono_m, tropo = sg.tropo_m;
       const AzEl ae = sg.azel;
       const Eigen::Vector3d u = sg.los_e;

@@ -49,7 +49,8 @@ struct GnssSimConfig {
   bool simulate_base = true;
   Eigen::Vector3d base_r_e_m = Eigen::Vector3d::Zero();  // antenna phase centre of the base
   ReceiverConfig base = DefaultBaseReceiver();
-  bool keep_epochs = true;  // keep the rover's SimEpochs (truth) in the result
+  AtmosphereConfig atmosphere;  // humidity and ionosphere scale, for rover and base
+  bool keep_epochs = true;      // keep the rover's SimEpochs (truth) in the result
 };
 
 struct UbxOut {

@@ -54,10 +54,11 @@ SatState EvalLnav(const LnavEphemeris& eph, GpsTime t);
 // (az, el), at GPS time t. Uses the eight broadcast coefficients of the header.
 double KlobucharDelayM(const NavHeader& header, const Geodetic& rx, const AzEl& azel, GpsTime t);
 
-// Saastamoinen zenith delays from a standard atmosphere at height h (ellipsoidal height used as
-// height above sea level; relative humidity 0.7), mapped with Black & Eisner's 1.001/sqrt(0.002001
-// + sin^2 el). Returns the slant delay in metres (0 for el <= 0).
-double TroposphereDelayM(const Geodetic& rx, double el_rad);
+// Saastamoinen zenith delays (hydrostatic + wet) from a standard atmosphere at height h
+// (ellipsoidal height used as height above sea level; 1013.25 hPa, 15 C at sea level, lapse
+// rate 6.5 K/km, the given relative humidity at every height), mapped with Black & Eisner's
+// 1.001/sqrt(0.002001 + sin^2 el). Returns the slant delay in metres (0 for el <= 0).
+double TroposphereDelayM(const Geodetic& rx, double el_rad, double relative_humidity = 0.7);
 
 // Deterministic pseudo-random numbers: identical sequences on every platform for a given seed.
 class Rng {

@@ -82,13 +82,23 @@ struct SlipOutageConfig {
   int max_slip_cycles = 20;
 };
 
+// The atmosphere the signals cross (common to all receivers of a scenario).
+struct AtmosphereConfig {
+  // Relative humidity of the standard atmosphere. The wet delay falls with height (~1.4 cm
+  // zenith from the ground to 300 m at 0.7); RTKLIB's relative mode models only the
+  // hydrostatic part, so this difference shows in its RTK heights (docs/dgsim-gnss.md).
+  double relative_humidity = 0.7;
+  double iono_scale = 1.0;  // true ionosphere = scale x Klobuchar
+};
+
 struct ReceiverConfig {
   double rate_hz = 5.0;
   ReceiverClockConfig clock;
   ReceiverSignalConfig signal;
   ReceiverNoiseConfig noise;
   SlipOutageConfig slips;
-  uint64_t receiver_id = 0;  // separates the noise streams of different receivers
+  uint64_t receiver_id = 0;     // separates the noise streams of different receivers
+  AtmosphereConfig atmosphere;  // set by SimulateGnss from GnssSimConfig::atmosphere
   // Constant range bias per satellite standing for broadcast orbit + clock error; drawn from the
   // scenario seed only, so it is common to all receivers (it cancels in differences).
   double broadcast_range_error_sigma_m = 0.5;
@@ -169,7 +179,8 @@ struct SignalGeometry {
 };
 SignalGeometry ComputeSignalGeometry(const NavHeader& header, const LnavEphemeris& eph,
                                      GpsTime t_rx, const Eigen::Vector3d& r_rx_e_m,
-                                     const Eigen::Vector3d& v_rx_e_mps);
+                                     const Eigen::Vector3d& v_rx_e_mps,
+                                     const AtmosphereConfig& atmosphere = {});
 
 // Common broadcast-error range bias of a satellite (same for every receiver of a seed).
 double SatelliteRangeBiasM(uint64_t seed, int prn, double sigma_m);
