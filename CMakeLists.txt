@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(DGKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DGKIT_BUILD_TESTS "Build the tests" ON)
 option(DGKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(DGKIT_FUZZ "Build the libFuzzer targets (clang only; tests/fuzz/)" OFF)
 set(DGKIT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Real data recorded by others (see its README); missing sets are skipped with a message")
 

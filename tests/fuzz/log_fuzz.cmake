@@ -2,7 +2,6 @@
 #   CXX=clang++ CC=clang cmake -S . -B build/log-fuzz -G Ninja -DDGKIT_FUZZ=ON
 # The log sources are compiled into the target itself so they carry the fuzzer's coverage
 # instrumentation; the rest of the build is unaffected.
-option(DGKIT_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(DGKIT_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   set(DGKIT_LOG_FUZZ_SOURCES
       ${PROJECT_SOURCE_DIR}/common/src/bytes.cpp ${PROJECT_SOURCE_DIR}/common/src/time.cpp

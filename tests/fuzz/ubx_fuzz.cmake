@@ -2,9 +2,6 @@
 #   CXX=clang++ CC=clang cmake -S . -B build/ubx-fuzz -G Ninja -DDGKIT_FUZZ=ON
 #   cmake --build build/ubx-fuzz --target ubx_fuzz && build/ubx-fuzz/tests/ubx_fuzz -max_total_time=60
 # The UBX sources are compiled into the target so they carry the fuzzer's instrumentation.
-if(NOT DEFINED DGKIT_FUZZ)
-  option(DGKIT_FUZZ "Build the libFuzzer targets (clang only)" OFF)
-endif()
 if(DGKIT_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_executable(ubx_fuzz fuzz/ubx_fuzz.cpp ${PROJECT_SOURCE_DIR}/common/src/bytes.cpp
                           ${PROJECT_SOURCE_DIR}/common/src/ubx.cpp
