@@ -7,5 +7,6 @@ dgkit_add_test(NAME dgsim_kinematics_test SOURCES dgsim/dgsim_kinematics_test.cp
 dgkit_add_test(NAME dgsim_camera_test SOURCES dgsim/dgsim_camera_test.cpp LIBS dgsim_core
                LABELS integration)
 add_dependencies(dgsim_camera_test dgsim)
-dgkit_add_test(NAME dgsim_cli_test SOURCES dgsim/dgsim_cli_test.cpp LABELS integration)
+dgkit_add_test(NAME dgsim_cli_test SOURCES dgsim/dgsim_cli_test.cpp LIBS dgkit::common
+               LABELS integration)
 add_dependencies(dgsim_cli_test dgsim)

@@ -8,12 +8,14 @@
 #include <fstream>
 #include <regex>
 
+#include "dgkit/common/adis16488.hpp"
 #include "dgsim_test_util.hpp"
 
 namespace dgsim {
 namespace {
 
 namespace fs = std::filesystem;
+namespace adis16488 = dgkit::adis16488;
 
 std::vector<std::string> Files(const std::string& dir) {
   std::vector<std::string> out;
@@ -57,6 +59,23 @@ TEST_F(DgsimRuns, WritesTheDocumentedFiles) {
   // One 56-byte imu_raw record per DR edge.
   const test::Csv dev = test::ReadCsv(*a_ + "/devices/imu_adis16488.csv");
   EXPECT_EQ(fs::file_size(*a_ + "/devices/imu_adis16488.bin"), 56u * dev.rows.size());
+  // The records decode (common/ ADIS16488 codec) to the SI samples of the CSV.
+  const std::string bin = test::ReadFile(*a_ + "/devices/imu_adis16488.bin");
+  for (size_t k = 0; k < dev.rows.size(); k += 1013) {
+    std::vector<uint8_t> rec(bin.begin() + 56 * k, bin.begin() + 56 * (k + 1));
+    auto words = adis16488::SampleWordsFromBytes(rec);
+    ASSERT_TRUE(words.ok());
+    const auto smp = adis16488::DecodeSample(words.value());
+    EXPECT_EQ(smp.seq_cnt, static_cast<uint16_t>(k + 1));
+    const char* ax = "xyz";
+    for (int i = 0; i < 3; ++i) {
+      const std::string a(1, ax[i]);
+      EXPECT_NEAR(smp.rate_s_rad_s[i], dev.Num(k, "w_" + a + "_rps"), 1e-12);
+      EXPECT_NEAR(smp.accel_s_m_s2[i], dev.Num(k, "f_" + a + "_mps2"), 1e-10);
+      EXPECT_NEAR(smp.dtheta_s_rad[i], dev.Num(k, "dtheta_" + a + "_rad"), 1e-15);
+      EXPECT_NEAR(smp.dv_s_m_s[i], dev.Num(k, "dv_" + a + "_mps"), 1e-13);
+    }
+  }
 }
 
 TEST_F(DgsimRuns, SameSeedGivesByteIdenticalOutputs) {

@@ -316,6 +316,8 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     std::ostringstream im;
     im << "# dgsim true IMU constants: measured increment = T * true + bias * dt + noise\n";
     im << "model = \"" << s.imu.model << "\"\n";
+    im << "# false: the device output is the error-free truth and the constants below are unused\n";
+    im << "errors = " << (s.imu.errors ? "true" : "false") << "\n";
     im << "nominal_rate_hz = " << FormatDouble(imu.nominal_rate_hz()) << "\n";
     im << "true_period_s = " << FormatDouble(imu.true_period_s()) << "\n";
     im << "first_sample_t_gps_s = " << FormatDouble(t0 + imu.SampleTime(0)) << "\n";

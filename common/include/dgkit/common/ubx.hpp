@@ -74,7 +74,7 @@ class Framer {
   void Push(std::span<const uint8_t> data);
 
   // Declares the end of the input: an incomplete candidate becomes the truncated tail once
-  // Next() has drained every frame.
+  // Next() has drained every frame. Bytes pushed after Finish() are ignored.
   void Finish();
 
   // The next complete frame, if the bytes pushed so far hold one.
