@@ -3,3 +3,4 @@ dgkit_add_test(NAME dglogd_cli_test SOURCES firmware/dglogd_cli_test.cpp LABELS 
 add_dependencies(dglogd_cli_test dglogd)
 dgkit_add_test(NAME firmware_time_sync_test SOURCES firmware/time_sync_test.cpp LIBS dgkit::firmware LABELS unit)
 dgkit_add_test(NAME firmware_spsc_ring_test SOURCES firmware/spsc_ring_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
+dgkit_add_test(NAME firmware_pipeline_test SOURCES firmware/pipeline_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)

@@ -29,17 +29,28 @@ class SpscRing {
 
   // Producer side. False (and counted) when the ring is full.
   bool TryPush(const T& value) {
+    T* slot = PrepareSlot();
+    if (!slot) return false;
+    *slot = value;
+    Commit();
+    return true;
+  }
+
+  // Producer side, in place: the slot the next push fills, or nullptr (counted) when full. Fill
+  // it, then Commit(). Avoids building the element elsewhere and copying it in.
+  T* PrepareSlot() {
     const uint64_t head = head_.load(std::memory_order_relaxed);
     if (head - tail_cache_ > mask_) {
       tail_cache_ = tail_.load(std::memory_order_acquire);
       if (head - tail_cache_ > mask_) {
         overflows_.fetch_add(1, std::memory_order_relaxed);
-        return false;
+        return nullptr;
       }
     }
-    slots_[head & mask_] = value;
-    head_.store(head + 1, std::memory_order_release);
-    return true;
+    return &slots_[head & mask_];
+  }
+  void Commit() {
+    head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   }
 
   // Consumer side: the oldest element, without removing it; nullptr when empty.

@@ -44,6 +44,8 @@ class ByteStream {
   // Closes and opens the device again; fails while the device is absent.
   virtual Status Reopen() = 0;
   virtual const char* name() const = 0;
+  // True when no byte will ever come again: a replayed stream that has ended. Real devices: never.
+  virtual bool exhausted() const { return false; }
 };
 
 // True when `baud` is one of the standard serial speeds dgkit supports (9600 .. 921600).
@@ -83,6 +85,8 @@ class EdgeEvents {
   // Waits at most timeout_ns, then returns every queued event (up to out.size()), oldest first.
   virtual Result<size_t> Wait(std::span<EdgeEvent> out, int64_t timeout_ns) = 0;
   virtual const char* name() const = 0;
+  // True when no event will ever come again: a replayed source that has ended. Real lines: never.
+  virtual bool exhausted() const { return false; }
 };
 
 class GpioOutput {

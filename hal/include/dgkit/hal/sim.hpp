@@ -57,7 +57,7 @@ class SimEdgeEvents final : public EdgeEvents {
   SimEdgeEvents(VirtualClock* clock, std::vector<EdgeEvent> events, std::string name);
   Result<size_t> Wait(std::span<EdgeEvent> out, int64_t timeout_ns) override;
   const char* name() const override { return name_.c_str(); }
-  bool exhausted() const { return next_ >= events_.size(); }
+  bool exhausted() const override { return next_ >= events_.size(); }
 
  private:
   VirtualClock* clock_;
@@ -88,7 +88,7 @@ class SimByteStream final : public ByteStream {
   }
   // Simulates an unplug from `from` until `to`: reads fail in between, Reopen fails until `to`.
   void Unplug(MonoTime from, MonoTime to);
-  bool exhausted() const;
+  bool exhausted() const override;
   uint32_t baud() const { return baud_; }
 
  private:
