@@ -1,12 +1,30 @@
-// dglogd: the onboard logger daemon (docs/dglogd.md). This build offers --check-config; the
-// acquisition pipeline and replay land with issue 4.
+// dglogd: the onboard logger daemon (docs/dglogd.md).
+//   dglogd --config FILE                                   log from the real devices
+//   dglogd --replay DGSIM_DIR|LOG_DIR --out LOG_DIR [--speed max|N]   simulated HAL
+//   dglogd --check-config FILE                             validate, touch no device
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
+#include <thread>
 
 #include "dgkit/firmware/config.hpp"
+#include "dgkit/firmware/devices.hpp"
+#include "dgkit/firmware/replay.hpp"
+#include "dgkit/firmware/run.hpp"
+#include "dgkit/hal/real.hpp"
+#include "dgkit/hal/sim.hpp"
 
 namespace {
+
+namespace fw = dgkit::firmware;
 
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 1;
@@ -14,30 +32,214 @@ constexpr int kExitUsage = 2;
 
 void Usage(FILE* to) {
   std::fputs(
-      "usage: dglogd --check-config FILE   validate a configuration without touching devices\n"
+      "usage: dglogd --config FILE          log from the devices the configuration names\n"
+      "       dglogd --replay DIR --out LOG_DIR [--speed max|N]\n"
+      "                                     replay a dgsim output or a log on the simulated HAL\n"
+      "       dglogd --check-config FILE    validate a configuration without touching devices\n"
       "       dglogd --version\n",
       to);
+}
+
+std::atomic<bool> g_stop{false};
+
+// SIGTERM/SIGINT are blocked in every thread and taken by this one, which sets the stop flag.
+void StartSignalThread() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    sigwait(&set, &sig);
+    g_stop.store(true, std::memory_order_release);
+  }).detach();
+}
+
+fw::PipelineOptions PipelineFromConfig(const fw::DaemonConfig& c, const std::string& run_dir) {
+  fw::PipelineOptions o;
+  o.writer.directory = run_dir;
+  o.writer.sync_interval_ns = c.logger.sync_interval_ms * 1'000'000;
+  o.writer.max_segment_bytes = static_cast<uint64_t>(c.logger.segment_max_mb) << 20;
+  o.writer.max_segment_duration_ns = c.logger.segment_max_s * 1'000'000'000;
+  o.min_free_bytes = static_cast<uint64_t>(c.logger.min_free_mb) << 20;
+  for (const fw::GpioConfig& g : c.gpio) {
+    if (g.role == fw::GpioRole::kPps) o.pps_source = g.source;
+  }
+  if (c.gnss) o.gnss_source = c.gnss->source;
+  return o;
+}
+
+nlohmann::json BaseMetadata(const fw::DaemonConfig& c) {
+  nlohmann::json m;
+  m["host"] = c.logger.host;
+  m["firmware"] = std::string("dglogd ") + DGKIT_VERSION;
+  m["config_path"] = c.path;
+  m["config"] = nlohmann::json::parse(c.resolved_json);
+  return m;
+}
+
+std::string RunDirectoryName() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "run-%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+int Finish(const dgkit::Result<fw::RunResult>& r, const char* what) {
+  if (!r.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", r.status().message().c_str());
+    return kExitBadInput;
+  }
+  const fw::PipelineStatus& s = r->status;
+  std::fprintf(stderr, "dglogd: %s: %llu records, %llu bytes into %s\n", what,
+               static_cast<unsigned long long>(s.records_written),
+               static_cast<unsigned long long>(s.bytes_written), r->run_directory.c_str());
+  if (!r->writer.ok()) {
+    std::fprintf(stderr, "dglogd: writing stopped: %s (%llu records not written)\n",
+                 r->writer.message().c_str(),
+                 static_cast<unsigned long long>(s.records_dropped_after_stop));
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+int RunConfig(const std::string& path) {
+  auto config = fw::LoadConfig(path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", config.message().c_str());
+    return kExitBadInput;
+  }
+  StartSignalThread();
+  auto devices = fw::OpenRealDevices(*config);
+  if (!devices.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", devices.status().message().c_str());
+    return kExitBadInput;
+  }
+  auto drivers = fw::BuildDrivers(*config, *devices);
+  if (!drivers.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", drivers.status().message().c_str());
+    return kExitBadInput;
+  }
+  dgkit::hal::MonotonicClock clock;
+  fw::LoggerRun run;
+  run.drivers = std::move(*drivers);
+  run.pipeline = PipelineFromConfig(*config, config->logger.output_dir + "/" + RunDirectoryName());
+  run.metadata = BaseMetadata(*config);
+  return Finish(fw::RunLogger(std::move(run), &clock, g_stop), "stopped");
+}
+
+int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto input = fw::LoadReplayInput(in_dir);
+  if (!input.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", input.status().message().c_str());
+    return kExitBadInput;
+  }
+  StartSignalThread();
+  const fw::DaemonConfig config = fw::ReplayConfig(*input, out_dir);
+  dgkit::hal::VirtualClock clock(input->start);
+  const dgkit::MonoTime start = input->start, end = input->end;
+  auto devices = fw::MakeReplayDevices(*input, &clock, config);
+  if (!devices.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", devices.status().message().c_str());
+    return kExitBadInput;
+  }
+  auto drivers = fw::BuildDrivers(config, *devices);
+  if (!drivers.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", drivers.status().message().c_str());
+    return kExitBadInput;
+  }
+  fw::LoggerRun run;
+  run.drivers = std::move(*drivers);
+  run.pipeline = PipelineFromConfig(config, out_dir);
+  run.pipeline.writer.start_mono = start;
+  run.pipeline.capture_watermark = true;  // the same record stream on every run
+  run.pipeline.writer_idle_ns = 50'000'000;
+  run.pipeline.writer.sync = speed > 0;  // paced replays behave as a flight; max speed: no fsync
+  run.metadata = BaseMetadata(config);
+  run.metadata["replay"] = {{"from", in_dir}, {"origin", input->origin}};
+
+  // --speed N: a participant that holds virtual time to N x the wall clock.
+  std::thread pacer;
+  std::atomic<bool> paced_done{false};
+  if (speed > 0) {
+    clock.AddParticipant();
+    pacer = std::thread([&] {
+      const auto w0 = std::chrono::steady_clock::now();
+      for (dgkit::MonoTime t = start; t <= end && !g_stop.load() && !paced_done.load();
+           t = t + 10'000'000) {
+        clock.SleepUntil(t);
+        const auto due = w0 + std::chrono::nanoseconds(
+                                  static_cast<int64_t>(static_cast<double>((t - start)) / speed));
+        std::this_thread::sleep_until(due);
+      }
+      clock.RemoveParticipant();
+    });
+  }
+  auto result = fw::RunLogger(std::move(run), &clock, g_stop);
+  paced_done.store(true);
+  if (pacer.joinable()) pacer.join();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double span_s = static_cast<double>(end - start) * 1e-9;
+  std::fprintf(stderr, "dglogd: replayed %.1f s of %s in %.2f s (%.0fx real time)\n", span_s,
+               in_dir.c_str(), wall_s, wall_s > 0 ? span_s / wall_s : 0.0);
+  return Finish(result, "replay");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
     Usage(stdout);
     return kExitOk;
   }
-  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
+  if (args.size() == 1 && args[0] == "--version") {
     std::printf("dglogd %s\n", DGKIT_VERSION);
     return kExitOk;
   }
-  if (argc == 3 && std::strcmp(argv[1], "--check-config") == 0) {
-    auto config = dgkit::firmware::LoadConfig(argv[2]);
+  if (args.size() == 2 && args[0] == "--check-config") {
+    auto config = fw::LoadConfig(args[1]);
     if (!config.ok()) {
       std::fprintf(stderr, "dglogd: %s\n", config.message().c_str());
       return kExitBadInput;
     }
-    std::printf("%s: ok\n", argv[2]);
+    std::printf("%s: ok\n", args[1].c_str());
     return kExitOk;
+  }
+  if (args.size() == 2 && args[0] == "--config") return RunConfig(args[1]);
+  if (!args.empty() && args[0] == "--replay") {
+    std::string in, out;
+    double speed = 0;  // max
+    bool ok = args.size() >= 2;
+    if (ok) in = args[1];
+    for (size_t i = 2; ok && i < args.size(); i += 2) {
+      if (i + 1 >= args.size()) {
+        ok = false;
+      } else if (args[i] == "--out") {
+        out = args[i + 1];
+      } else if (args[i] == "--speed") {
+        if (args[i + 1] != "max") {
+          char* endp = nullptr;
+          speed = std::strtod(args[i + 1].c_str(), &endp);
+          if (*endp != '\0' || !(speed > 0) || !std::isfinite(speed)) {
+            std::fprintf(stderr, "dglogd: --speed: '%s' is not 'max' or a positive number\n",
+                         args[i + 1].c_str());
+            return kExitUsage;
+          }
+        }
+      } else {
+        ok = false;
+      }
+    }
+    if (ok && !out.empty()) return RunReplay(in, out, speed);
+    std::fputs("dglogd: --replay needs DIR and --out LOG_DIR\n", stderr);
+    Usage(stderr);
+    return kExitUsage;
   }
   std::fputs("dglogd: unknown or missing arguments\n", stderr);
   Usage(stderr);

@@ -300,7 +300,9 @@ DaemonConfig Parse(const toml::table& root_table, const std::string& path) {
   return c;
 }
 
-nlohmann::json ToJson(const DaemonConfig& c) {
+}  // namespace
+
+std::string ConfigToJson(const DaemonConfig& c) {
   nlohmann::json j;
   const LoggerConfig& l = c.logger;
   j["logger"] = {{"output_dir", l.output_dir},
@@ -362,16 +364,14 @@ nlohmann::json ToJson(const DaemonConfig& c) {
                            {"source", o.source}};
   }
   if (c.can) j["can"] = {{"interface", c.can->interface}, {"source", c.can->source}};
-  return j;
+  return j.dump();
 }
-
-}  // namespace
 
 Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& path) {
   try {
     const toml::table root = toml::parse(text, path);
     DaemonConfig c = Parse(root, path);
-    c.resolved_json = ToJson(c).dump();
+    c.resolved_json = ConfigToJson(c);
     return c;
   } catch (const toml::parse_error& e) {
     return Status::Error(Where(path, e.source()) + ": " + std::string(e.description()));

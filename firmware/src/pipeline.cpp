@@ -236,6 +236,15 @@ bool Pipeline::WriteOne(int64_t limit_ns) {
   return true;
 }
 
+bool Pipeline::AllClosed(MonoTime now) const {
+  for (const auto& r : rings_) {
+    const int64_t at = r->closed_at_ns();
+    // Replay: a channel closed at a time before now has certainly closed on every run.
+    if (at == INT64_MAX || (options_.capture_watermark && at >= now.ns)) return false;
+  }
+  return true;
+}
+
 void Pipeline::WriteStatus(MonoTime now) {
   log::StatusRecord s;
   s.bytes_written = writer_.counters().bytes_written;
@@ -307,8 +316,11 @@ void Pipeline::WriterLoop() {
       status_.clock_drift_ppb = time_sync_.drift_ppb();
       status_.segment_path = writer_.segment_path();
     }
-    if (stopping && n == 0) break;  // producers are done and every ring is empty
+    if (n == 0 && (stopping || AllClosed(now))) break;  // producers done, every ring empty
     if (n == 0) clock_->SleepUntil(now + options_.writer_idle_ns);
+  }
+  TakeNotes();
+  while (WriteOne(INT64_MAX)) {
   }
   WriteStatus(clock_->Now());
   if (!failed_) {

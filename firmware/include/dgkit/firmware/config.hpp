@@ -92,5 +92,8 @@ struct DaemonConfig {
 // (or "FILE: reason" when the file cannot be read or parsed at all).
 Result<DaemonConfig> LoadConfig(const std::string& path);
 Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& path);
+// The whole configuration as one JSON object (what resolved_json holds), for configurations built
+// in code (replay).
+std::string ConfigToJson(const DaemonConfig& config);
 
 }  // namespace dgkit::firmware

@@ -50,9 +50,14 @@ class Channel {
                     std::span<const uint8_t> payload) = 0;
   virtual uint16_t source() const = 0;
   SourceStats& stats() { return stats_; }
+  // The producer has ended (its driver returned) at `when`; it emits nothing after this. Once
+  // every channel is closed and drained, the writer closes the log by itself (end of a replay).
+  void Close(MonoTime when) { closed_at_ns_.store(when.ns, std::memory_order_release); }
+  int64_t closed_at_ns() const { return closed_at_ns_.load(std::memory_order_acquire); }
 
  private:
   SourceStats stats_;
+  std::atomic<int64_t> closed_at_ns_{INT64_MAX};
 };
 
 struct PipelineOptions {
@@ -110,7 +115,8 @@ class Pipeline {
   void WriterLoop();
   // The oldest front record of all rings captured before `limit_ns`; false when there is none.
   bool WriteOne(int64_t limit_ns);
-  void TakeNotes();  // moves queued notes into pending_notes_, in capture order
+  void TakeNotes();
+  bool AllClosed(MonoTime now) const;  // moves queued notes into pending_notes_, in capture order
  public:
   struct Ring;  // a channel with its ring (pipeline.cpp)
 

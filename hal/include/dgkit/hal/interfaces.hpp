@@ -12,6 +12,7 @@
 #include <span>
 
 #include "dgkit/common/error.hpp"
+#include "dgkit/common/log_format.hpp"
 #include "dgkit/common/time.hpp"
 
 namespace dgkit::hal {
@@ -68,7 +69,8 @@ class SpiBus {
   virtual const char* name() const = 0;
 };
 
-enum class Edge : uint8_t { kRising = 1, kFalling = 2 };
+// The log format's edge values (one definition: common/log_format.hpp).
+using Edge = log::Edge;
 
 struct EdgeEvent {
   uint16_t line = 0;  // the configured line's id (not necessarily the chip offset)

@@ -1,0 +1,142 @@
+#include "dgkit/firmware/devices.hpp"
+
+#include "dgkit/firmware/adis16488_driver.hpp"
+#include "dgkit/hal/real.hpp"
+
+namespace dgkit::firmware {
+
+namespace {
+
+template <typename T>
+T* Keep(Devices* d, std::unique_ptr<T> p) {
+  T* raw = p.get();
+  d->owned.push_back(std::shared_ptr<T>(std::move(p)));
+  return raw;
+}
+
+std::string RoleName(GpioRole r) {
+  switch (r) {
+    case GpioRole::kPps:
+      return "pps";
+    case GpioRole::kTrigger:
+      return "trigger";
+    case GpioRole::kHotshoe:
+      return "hotshoe";
+    case GpioRole::kOther:
+      break;
+  }
+  return "other";
+}
+
+}  // namespace
+
+Result<Devices> OpenRealDevices(const DaemonConfig& config) {
+  Devices d;
+  if (config.imu) {
+    const ImuConfig& imu = *config.imu;
+    if (imu.model == ImuModel::kAdis16488) {
+      auto spi = hal::SpidevBus::Open(imu.spi_device, static_cast<uint32_t>(imu.spi_speed_hz));
+      if (!spi.ok()) return Status::Error("imu: " + spi.status().message());
+      d.imu_spi = Keep(&d, std::move(*spi));
+      const hal::GpioLineConfig line{0, static_cast<unsigned>(imu.dr_line), true, false, false};
+      auto dr = hal::GpiodEdgeEvents::Open(imu.dr_chip, {&line, 1}, "dglogd-imu-dr");
+      if (!dr.ok()) return Status::Error("imu data ready: " + dr.status().message());
+      d.imu_data_ready = Keep(&d, std::move(*dr));
+    } else {
+      auto s = hal::TermiosStream::Open(imu.serial_device, static_cast<uint32_t>(imu.serial_baud));
+      if (!s.ok()) return Status::Error("imu: " + s.status().message());
+      d.imu_serial = Keep(&d, std::move(*s));
+    }
+  }
+  return d;
+}
+
+DaemonConfig ReplayConfig(const ReplayInput& input, const std::string& out_dir) {
+  DaemonConfig c;
+  c.path = "<replay of " + input.path + ">";
+  c.logger.output_dir = out_dir;
+  c.logger.host = "replay";
+  c.logger.check_devices = false;
+  c.logger.status_socket = "";
+  if (input.has_imu) {
+    ImuConfig imu;
+    imu.model = ImuModel::kAdis16488;
+    imu.source = 1;
+    imu.spi_device = "adis16488-emulator";
+    imu.dec_rate = input.dec_rate;
+    imu.spi_speed_hz = 2'000'000;
+    imu.spi_stall_us = 5;
+    c.imu = imu;
+  }
+  if (input.has_gnss) {
+    GnssConfig g;
+    g.source = 2;
+    g.model = input.gnss_model == "ublox6" ? GnssModel::kUblox6 : GnssModel::kUblox8;
+    g.device = "ublox-emulator";
+    g.baud = 115'200;
+    g.rate_hz = 10;
+    c.gnss = g;
+  }
+  uint16_t next = 3;
+  for (const ReplayLine& l : input.lines) {
+    GpioConfig g;
+    g.name = l.name;
+    g.role = l.role == "pps"       ? GpioRole::kPps
+             : l.role == "trigger" ? GpioRole::kTrigger
+             : l.role == "hotshoe" ? GpioRole::kHotshoe
+                                   : GpioRole::kOther;
+    g.source = next++;
+    g.chip = "sim";
+    g.line = l.line_id;
+    c.gpio.push_back(g);
+  }
+  c.resolved_json = ConfigToJson(c);
+  return c;
+}
+
+Result<Devices> MakeReplayDevices(ReplayInput& input, hal::VirtualClock* clock,
+                                  const DaemonConfig& config) {
+  Devices d;
+  if (config.imu) {
+    if (!input.has_imu) return Status::Error(input.path + ": the replay input has no ADIS16488");
+    d.imu_spi = Keep(&d, std::make_unique<hal::Adis16488Emulator>(
+                             clock, std::move(input.adis_samples), input.adis_identity));
+    d.imu_data_ready = Keep(
+        &d, std::make_unique<hal::SimEdgeEvents>(clock, std::move(input.data_ready), "imu-dr"));
+  }
+  for (const GpioConfig& g : config.gpio) {
+    for (ReplayLine& l : input.lines) {
+      if (l.name == g.name) {
+        d.gpio[g.name] =
+            Keep(&d, std::make_unique<hal::SimEdgeEvents>(clock, std::move(l.events), l.name));
+      }
+    }
+    if (!d.gpio.count(g.name)) {
+      return Status::Error(input.path + ": no edges of gpio line '" + g.name + "' (" +
+                           RoleName(g.role) + ")");
+    }
+  }
+  return d;
+}
+
+Result<std::vector<std::unique_ptr<Driver>>> BuildDrivers(const DaemonConfig& config,
+                                                          Devices& devices) {
+  std::vector<std::unique_ptr<Driver>> drivers;
+  if (config.imu) {
+    const ImuConfig& imu = *config.imu;
+    if (imu.model != ImuModel::kAdis16488) {
+      return Status::Error(config.path + ": imu model 'serial' has no driver in this build");
+    }
+    Adis16488DriverOptions o;
+    o.source = imu.source;
+    o.dec_rate = static_cast<uint16_t>(imu.dec_rate);
+    o.dr_pin = static_cast<uint8_t>(imu.dr_pin);
+    o.timing.speed_hz = static_cast<uint32_t>(imu.spi_speed_hz);
+    o.timing.stall_us = static_cast<uint16_t>(imu.spi_stall_us);
+    drivers.push_back(
+        std::make_unique<Adis16488Driver>(o, devices.imu_spi, devices.imu_data_ready));
+  }
+  return drivers;
+}
+
+}  // namespace dgkit::firmware

@@ -1,0 +1,52 @@
+#include "dgkit/firmware/run.hpp"
+
+#include <thread>
+
+namespace dgkit::firmware {
+
+Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<bool>& stop,
+                            const OnStarted& on_started) {
+  nlohmann::json sources = nlohmann::json::array();
+  for (auto& d : run.drivers) {
+    if (Status st = d->Configure(clock); !st.ok()) return st;
+    sources.push_back(d->Metadata());
+  }
+  nlohmann::json meta = run.metadata.is_object() ? run.metadata : nlohmann::json::object();
+  meta["sources"] = std::move(sources);
+  run.pipeline.writer.metadata_json = meta.dump();
+
+  auto pipeline = Pipeline::Create(run.pipeline, clock);
+  if (!pipeline.ok()) return pipeline.status();
+  Pipeline& p = **pipeline;
+  std::vector<Channel*> channels;
+  for (auto& d : run.drivers) {
+    channels.push_back(p.AddChannel(d->source(), d->large_records(), d->ring_slots()));
+  }
+  p.Start();
+
+  std::vector<std::thread> threads;
+  std::vector<DriverContext> contexts(run.drivers.size());
+  for (size_t i = 0; i < run.drivers.size(); ++i) {
+    DriverContext& ctx = contexts[i];
+    ctx.out = channels[i];
+    ctx.clock = clock;
+    ctx.stop = &stop;
+    ctx.note = [&p](MonoTime t, const std::string& text) { p.Note(t, text); };
+    clock->AddParticipant();  // before the thread can first wait
+    threads.emplace_back([&ctx, d = run.drivers[i].get(), clock] {
+      d->Run(ctx);
+      ctx.out->Close(clock->Now());
+      clock->RemoveParticipant();
+    });
+  }
+  if (on_started) on_started(p, channels);
+  for (std::thread& t : threads) t.join();
+
+  RunResult result;
+  result.writer = p.StopAndJoin();
+  result.status = p.status();
+  result.run_directory = p.run_directory();
+  return result;
+}
+
+}  // namespace dgkit::firmware
