@@ -64,7 +64,7 @@ DaemonConfig ReplayConfig(const ReplayInput& input, const std::string& out_dir) 
     imu.source = 1;
     imu.spi_device = "adis16488-emulator";
     imu.dec_rate = input.dec_rate;
-    imu.spi_speed_hz = 2'000'000;
+    imu.spi_speed_hz = 4'000'000;
     imu.spi_stall_us = 5;
     c.imu = imu;
   }

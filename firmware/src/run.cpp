@@ -22,6 +22,9 @@ Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<
   for (auto& d : run.drivers) {
     channels.push_back(p.AddChannel(d->source(), d->large_records(), d->ring_slots()));
   }
+  // Every participant is counted before any thread runs: otherwise a virtual clock could run
+  // ahead with the writer alone while the drivers' threads are being started.
+  for (size_t i = 0; i < run.drivers.size(); ++i) clock->AddParticipant();
   p.Start();
 
   std::vector<std::thread> threads;
@@ -32,7 +35,6 @@ Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<
     ctx.clock = clock;
     ctx.stop = &stop;
     ctx.note = [&p](MonoTime t, const std::string& text) { p.Note(t, text); };
-    clock->AddParticipant();  // before the thread can first wait
     threads.emplace_back([&ctx, d = run.drivers[i].get(), clock] {
       d->Run(ctx);
       ctx.out->Close(clock->Now());

@@ -97,9 +97,9 @@ TEST(Pipeline, MergesSourcesInCaptureOrderAndCountsEveryRecord) {
   ASSERT_TRUE(p.ok()) << p.status().message();
   Channel* imu = (*p)->AddChannel(1, false, 1024);
   Channel* gnss = (*p)->AddChannel(2, true, 64);
+  clock.AddParticipant();  // the producers, counted before any thread runs
+  clock.AddParticipant();
   (*p)->Start();
-  clock.AddParticipant();
-  clock.AddParticipant();
   std::thread a([&] {
     Produce(&clock, imu, 1'000'000'000, 406'504, 20'000, 56);  // ADIS at 2460 Hz, 8.1 s
     clock.RemoveParticipant();
@@ -154,9 +154,9 @@ TEST(Pipeline, ReplayGivesTheSameRecordStreamEveryTime) {
     ASSERT_TRUE(p.ok());
     Channel* c1 = (*p)->AddChannel(1, false, 4096);
     Channel* c2 = (*p)->AddChannel(2, false, 4096);
+    clock.AddParticipant();
+    clock.AddParticipant();
     (*p)->Start();
-    clock.AddParticipant();
-    clock.AddParticipant();
     // Equal capture times across sources: the tie order must not depend on thread timing.
     std::thread a([&] {
       Produce(&clock, c1, 1'000'000'000, 1'000'000, 3000, 16);
@@ -220,8 +220,8 @@ TEST(Pipeline, LowDiskGuardStopsWritingKeepsTheFileValidAndReportsTheError) {
   auto p = Pipeline::Create(o, &clock);
   ASSERT_TRUE(p.ok());
   Channel* c = (*p)->AddChannel(1, false, 1024);
-  (*p)->Start();
   clock.AddParticipant();
+  (*p)->Start();
   std::thread a([&] {
     Produce(&clock, c, 1'000'000'000, 1'000'000, 500, 16);
     clock.RemoveParticipant();

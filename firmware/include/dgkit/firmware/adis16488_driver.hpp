@@ -20,9 +20,9 @@ namespace dgkit::firmware {
 
 struct Adis16488DriverOptions {
   uint16_t source = 1;
-  uint16_t dec_rate = 0;  // output rate 2460 / (dec_rate + 1) Hz
-  uint8_t dr_pin = 2;     // DIO1..DIO4
-  hal::SpiWordTiming timing{2'000'000, 5, true};
+  uint16_t dec_rate = 0;                          // output rate 2460 / (dec_rate + 1) Hz
+  uint8_t dr_pin = 2;                             // DIO1..DIO4
+  hal::SpiWordTiming timing{4'000'000, 5, true};  // 29 x 9 us = 261 us: fits 2460 Hz
   // Max. wait for a DR edge before the thread checks for stop (and counts a DR timeout).
   int64_t dr_timeout_ns = 100'000'000;
 };
