@@ -107,6 +107,10 @@ constexpr uint16_t Key(uint8_t page, uint8_t address) {
 Adis16488Emulator::Adis16488Emulator(VirtualClock* clock, std::vector<Sample> samples,
                                      Identity identity)
     : clock_(clock), samples_(std::move(samples)), identity_(identity) {
+  sample_index_.fill(-1);
+  for (size_t i = 0; i < adis16488::kSampleWordCount; ++i) {
+    sample_index_[adis16488::kSampleRegisters[i].address >> 1] = static_cast<int8_t>(i);
+  }
   Reset();
   resets_ = 0;
 }
@@ -130,19 +134,23 @@ uint16_t Adis16488Emulator::Reg(uint8_t page, uint8_t address) const {
   return it == regs_.end() ? 0 : it->second;
 }
 
-uint16_t Adis16488Emulator::ReadRegister(uint8_t address) {
+uint16_t Adis16488Emulator::ReadRegister(uint8_t address, MonoTime now) {
   if ((address & 0xFE) == adis16488::reg::kPageIdAddress) return page_;
   if (page_ == 0) {
     if ((address & 0xFE) == adis16488::reg::kProdId.address) return adis16488::kProdIdValue;
-    // The outputs of the latest data-ready edge at or before now.
-    const MonoTime now = clock_->Now();
-    auto it = std::upper_bound(samples_.begin(), samples_.end(), now,
-                               [](MonoTime t, const Sample& s) { return t < s.data_ready; });
-    if (it != samples_.begin()) {
-      const Sample& s = *(it - 1);
-      for (size_t i = 0; i < adis16488::kSampleWordCount; ++i) {
-        if (adis16488::kSampleRegisters[i].address == (address & 0xFE)) return s.words[i];
+    const int8_t index = sample_index_[(address & 0x7F) >> 1];
+    if (index >= 0) {
+      // The outputs of the latest data-ready edge at or before now. Time only moves forward, so
+      // a cursor finds it in O(1) per read (a binary search when it has jumped far).
+      if (cursor_ > 0 && samples_[cursor_ - 1].data_ready > now) cursor_ = 0;  // never in replay
+      if (cursor_ + 8 < samples_.size() && samples_[cursor_ + 8].data_ready <= now) {
+        cursor_ = static_cast<size_t>(
+            std::upper_bound(samples_.begin() + static_cast<ptrdiff_t>(cursor_), samples_.end(),
+                             now, [](MonoTime t, const Sample& s) { return t < s.data_ready; }) -
+            samples_.begin());
       }
+      while (cursor_ < samples_.size() && samples_[cursor_].data_ready <= now) ++cursor_;
+      if (cursor_ > 0) return samples_[cursor_ - 1].words[static_cast<size_t>(index)];
     }
   }
   return Reg(page_, address);
@@ -165,6 +173,7 @@ void Adis16488Emulator::WriteByte(uint8_t address, uint8_t value) {
 Status Adis16488Emulator::Transfer16(std::span<const uint16_t> tx, std::span<uint16_t> rx,
                                      const SpiWordTiming&) {
   if (tx.size() != rx.size()) return Status::Error("adis16488-emulator: tx and rx lengths differ");
+  const MonoTime now = clock_->Now();  // a transfer takes no virtual time
   for (size_t i = 0; i < tx.size(); ++i) {
     ++frames_;
     rx[i] = pipeline_;
@@ -174,7 +183,7 @@ Status Adis16488Emulator::Transfer16(std::span<const uint16_t> tx, std::span<uin
       WriteByte(address, static_cast<uint8_t>(w & 0xFF));
       pipeline_ = 0;  // what MISO carries after a write is not specified; the driver never uses it
     } else {
-      pipeline_ = ReadRegister(address);
+      pipeline_ = ReadRegister(address, now);
     }
   }
   return Status::Ok();

@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <array>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -132,7 +133,7 @@ class Adis16488Emulator final : public SpiBus {
 
  private:
   uint16_t Reg(uint8_t page, uint8_t address) const;
-  uint16_t ReadRegister(uint8_t address);
+  uint16_t ReadRegister(uint8_t address, MonoTime now);
   void WriteByte(uint8_t address, uint8_t value);
   void Reset();
   VirtualClock* clock_;
@@ -141,6 +142,9 @@ class Adis16488Emulator final : public SpiBus {
   std::map<uint16_t, uint16_t> regs_;  // (page << 8 | address) -> value, even addresses
   uint8_t page_ = 0;
   uint16_t pipeline_ = 0;  // the answer clocked out during the next frame
+  // Page-0 address / 2 -> index into kSampleRegisters (-1: not a sample register).
+  std::array<int8_t, 64> sample_index_{};
+  size_t cursor_ = 0;  // samples_[cursor_ - 1] is the latest visible sample (0: none yet)
   uint64_t frames_ = 0;
   uint64_t resets_ = 0;
 };
