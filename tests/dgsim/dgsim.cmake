@@ -10,3 +10,6 @@ add_dependencies(dgsim_camera_test dgsim)
 dgkit_add_test(NAME dgsim_cli_test SOURCES dgsim/dgsim_cli_test.cpp LIBS dgkit::common
                LABELS integration)
 add_dependencies(dgsim_cli_test dgsim)
+dgkit_add_test(NAME dgsim_gnss_output_test SOURCES dgsim/dgsim_gnss_output_test.cpp
+               LIBS dgsim_core LABELS integration)
+add_dependencies(dgsim_gnss_output_test dgsim)

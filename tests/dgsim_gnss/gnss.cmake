@@ -1,4 +1,4 @@
-# dgsim GNSS module tests (docs/dgsim-gnss.md).
+# dgsim GNSS module tests (docs/dgsim.md §11).
 if(TARGET dgsim_gnss)
   dgkit_add_test(NAME dgsim_gnss_models_test SOURCES dgsim_gnss/models_test.cpp
                  LIBS dgsim::gnss LABELS unit realdata)

@@ -199,12 +199,18 @@ TEST(DgsimGnssSim, Ublox6StreamFramesAndMessages) {
   for (const auto& f : frames) count[std::make_pair(int{f.cls}, int{f.id})]++;
   EXPECT_EQ(count[std::make_pair(0x02, 0x10)], 200);  // RXM-RAW, 5 Hz, 40 s
   EXPECT_EQ(count[std::make_pair(0x01, 0x07)], 40);   // NAV-PVT, 1 Hz
-  // TIM-TP: one per second, sent in the second before its pulse (pulses at +1 s .. +40 s).
-  EXPECT_EQ(count[std::make_pair(0x0D, 0x01)], 40);
+  // TIM-TP: one per second, sent 0.1..1.1 s before its pulse (pulses at +1 s .. +41 s: the
+  // last epoch, true time +40.000 s, leaves after +40 s and announces +41 s).
+  EXPECT_EQ(count[std::make_pair(0x0D, 0x01)], 41);
   EXPECT_EQ(count[std::make_pair(0x0D, 0x03)],
             2);  // TIM-TM2: two marks in one epoch -> the last one only
   EXPECT_GT(count[std::make_pair(0x02, 0x11)], 30);  // RXM-SFRB, one per satellite every 6 s
-  EXPECT_EQ(static_cast<int>(res->pps_edges.size()), 40);
+  EXPECT_EQ(static_cast<int>(res->pps_edges.size()), 41);
+  ASSERT_EQ(res->pps_seconds.size(), res->pps_edges.size());
+  for (size_t i = 0; i < res->pps_edges.size(); ++i) {
+    EXPECT_EQ(res->pps_seconds[i], c.start + static_cast<int64_t>(i + 1) * kNsPerSecond);
+    EXPECT_LE(std::abs(res->pps_edges[i] - res->pps_seconds[i]), 11);  // qErr, +-10.5 ns
+  }
   // TIM-TM2 count tells the lost mark: 2 then 3.
   std::vector<int> counts;
   for (const auto& f : frames)

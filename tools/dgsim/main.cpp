@@ -58,10 +58,13 @@ int main(int argc, char** argv) {
   const auto& m = r.value();
   std::fprintf(stderr,
                "dgsim: %s: %.1f s of flight, %d lines (max bank %.1f deg), %lld IMU samples, "
-               "%lld images, %lld image measurements, %lld GPIO edges -> %s\n",
+               "%lld images, %lld image measurements, %lld GPIO edges, %lld GNSS epochs "
+               "(%lld with < 4 satellites, %lld slips), %lld UBX frames -> %s\n",
                s.name.c_str(), m.duration_s, m.lines, m.max_bank_deg,
                static_cast<long long>(m.imu_samples), static_cast<long long>(m.exposures),
                static_cast<long long>(m.measurements), static_cast<long long>(m.edges),
+               static_cast<long long>(m.gnss_epochs), static_cast<long long>(m.gnss_outage_epochs),
+               static_cast<long long>(m.gnss_slips), static_cast<long long>(m.gnss_frames),
                out.c_str());
   return 0;
 }

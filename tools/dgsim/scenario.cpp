@@ -132,7 +132,31 @@ std::vector<Param> Schema(Scenario& s) {
   D("clock.gpio_jitter_us", &s.clock.gpio_jitter_us, 0, 100000);
   D("clock.pps_jitter_ns", &s.clock.pps_jitter_ns, 0, 1e6);
   D("clock.dr_latency_us", &s.clock.dr_latency_us, 0, 100000);
+  B("gnss.enabled", &s.gnss.enabled);
   S("gnss.ephemeris", &s.gnss.ephemeris);
+  D("gnss.source_offset_s", &s.gnss.source_offset_s, 0, 7 * 86400.0);
+  S("gnss.receiver", &s.gnss.receiver);
+  D("gnss.rate_hz", &s.gnss.rate_hz, 1, 10);
+  D("gnss.nav_pvt_rate_hz", &s.gnss.nav_pvt_rate_hz, 0, 10);
+  B("gnss.tim_tp", &s.gnss.tim_tp);
+  B("gnss.tim_tm2", &s.gnss.tim_tm2);
+  I("gnss.uart_baud", &s.gnss.uart_baud, 4800, 4000000);
+  D("gnss.uart_latency_us", &s.gnss.uart_latency_us, 0, 100000);
+  D("gnss.uart_jitter_us", &s.gnss.uart_jitter_us, 0, 100000);
+  D("gnss.elevation_mask_deg", &s.gnss.elevation_mask_deg, 0, 60);
+  D("gnss.body_mask_deg", &s.gnss.body_mask_deg, -90, 60);
+  D("gnss.slip_tilt_deg", &s.gnss.slip_tilt_deg, 0, 90);
+  D("gnss.slip_rate_in_turn_per_s", &s.gnss.slip_rate_in_turn_per_s, 0, 100);
+  D("gnss.random_slip_rate_per_s", &s.gnss.random_slip_rate_per_s, 0, 100);
+  D("gnss.outage_tilt_deg", &s.gnss.outage_tilt_deg, 0, 90);
+  I("gnss.outage_max_sats", &s.gnss.outage_max_sats, 0, 3);
+  D("gnss.reacquire_s", &s.gnss.reacquire_s, 0, 600);
+  D("gnss.relative_humidity", &s.gnss.relative_humidity, 0, 1);
+  D("gnss.iono_scale", &s.gnss.iono_scale, 0, 10);
+  D("gnss.base_e_m", &s.gnss.base_e_m, -50000, 50000);
+  D("gnss.base_n_m", &s.gnss.base_n_m, -50000, 50000);
+  D("gnss.base_antenna_height_m", &s.gnss.base_antenna_height_m, 0, 100);
+  D("gnss.base_rate_hz", &s.gnss.base_rate_hz, 0.1, 10);
   D("bundle.position_sigma_m", &s.bundle.position_sigma_m, 0, 100);
   D("bundle.attitude_sigma_deg", &s.bundle.attitude_sigma_deg, 0, 10);
   D("output.antenna_rate_hz", &s.output.antenna_rate_hz, 0.1, 100);
@@ -398,6 +422,27 @@ dgkit::Status ValidateScenario(const Scenario& s, const std::string& where) {
     return err("flight.forward_overlap", "overlap must be below 1");
   if (!s.gnss.ephemeris.empty() && !std::filesystem::is_regular_file(s.gnss.ephemeris))
     return err("gnss.ephemeris", "file not found: " + s.gnss.ephemeris);
+  if (s.gnss.enabled) {
+    if (s.gnss.ephemeris.empty())
+      return err("gnss.ephemeris", "no navigation file (the default " DGSIM_DEFAULT_EPHEMERIS
+                                   " is missing): set gnss.ephemeris, or gnss.enabled = false");
+    if (s.gnss.receiver != "ublox6" && s.gnss.receiver != "ublox-m8")
+      return err("gnss.receiver",
+                 "unknown receiver '" + s.gnss.receiver + "' (known: ublox6, ublox-m8)");
+    auto whole_ms = [](double rate_hz) {
+      const double ms = 1000.0 / rate_hz;
+      return std::fabs(ms - std::round(ms)) < 1e-9;
+    };
+    if (!whole_ms(s.gnss.rate_hz))
+      return err("gnss.rate_hz", "1/rate must be a whole number of ms (1, 2, 4, 5, 8, 10 Hz)");
+    if (!whole_ms(s.gnss.base_rate_hz))
+      return err("gnss.base_rate_hz", "1/rate must be a whole number of ms");
+    if (s.gnss.nav_pvt_rate_hz > 0) {
+      const double k = s.gnss.rate_hz / s.gnss.nav_pvt_rate_hz;
+      if (s.gnss.nav_pvt_rate_hz > s.gnss.rate_hz || std::fabs(k - std::round(k)) > 1e-9)
+        return err("gnss.nav_pvt_rate_hz", "must be gnss.rate_hz divided by a whole number");
+    }
+  }
   return dgkit::Status::Ok();
 }
 

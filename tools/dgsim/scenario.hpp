@@ -17,7 +17,9 @@ namespace dgsim {
 using Vec3 = std::array<double, 3>;
 
 struct TimeParams {
-  std::string start = "2005-04-02T02:00:00";  // GPST calendar of the first instant
+  // GPST calendar of the first instant: the day of the shared GEONET ephemeris, at an hour with
+  // 9 satellites above 15 deg at Tainan (gnss.source_offset_s shows that sky without a shift).
+  std::string start = "2005-04-02T12:30:00";
 };
 
 struct SiteParams {
@@ -136,8 +138,36 @@ struct ClockParams {
   double dr_latency_us = 0.0;    // ADIS DR edge after the sample instant
 };
 
+// The GNSS part (docs/dgsim.md §8): a u-blox receiver on the rover antenna, a static base.
 struct GnssParams {
-  std::string ephemeris;  // RINEX 2 nav file (GNSS simulation: a later step)
+  bool enabled = true;    // false: no ublox.ubx, no base/ (PPS edges on every second)
+  std::string ephemeris;  // RINEX 2/3 navigation file with the real broadcast ephemerides
+  // The sky seen at time.start is that of the file's reference (its first toe rounded up to the
+  // whole hour: 2005-04-02 00:00 GPST for GEONET 30400920.05n) plus this. With the default
+  // time.start (12:30 on that day) it is the real sky at the real time: no time shift.
+  double source_offset_s = 45000.0;
+  std::string receiver = "ublox6";  // "ublox6" (RXM-RAW + RXM-SFRB) or "ublox-m8" (RAWX/SFRBX)
+  double rate_hz = 5.0;             // measurement rate, 1..10 Hz, a whole number of ms
+  double nav_pvt_rate_hz = 1.0;     // 0 = no NAV-PVT; else its interval is a multiple of 1/rate
+  bool tim_tp = true;               // TIM-TP before every PPS pulse
+  bool tim_tm2 = true;              // TIM-TM2 on the hot-shoe edges (EXTINT0)
+  int64_t uart_baud = 115200;       // 8N1: 10 bit times per byte
+  double uart_latency_us = 500.0;   // end of a frame on the wire -> the logger's read returns
+  double uart_jitter_us = 100.0;    // 1 sigma of that latency
+  double elevation_mask_deg = 5.0;  // tracking mask above the horizon (rover and base)
+  double body_mask_deg = 5.0;   // the airframe blocks signals below this above the antenna plane
+  double slip_tilt_deg = 30.0;  // antenna tilt (bank) above which turn slips occur
+  double slip_rate_in_turn_per_s = 0.2;  // per satellite, while tilted beyond slip_tilt_deg
+  double random_slip_rate_per_s = 2e-5;  // per satellite, at any time
+  double outage_tilt_deg = 40.0;         // tilt above which only outage_max_sats stay tracked
+  int64_t outage_max_sats = 3;           // < 4: a partial outage
+  double reacquire_s = 2.0;              // a lost satellite is tracked again after this
+  double relative_humidity = 0.7;        // standard atmosphere (Saastamoinen); rover and base
+  double iono_scale = 1.0;               // true ionosphere = this x Klobuchar
+  double base_e_m = -3000.0;  // base station antenna in m (E, N), a few km from the origin
+  double base_n_m = -2500.0;
+  double base_antenna_height_m = 2.0;  // above the terrain plane
+  double base_rate_hz = 1.0;
 };
 
 struct BundleParams {

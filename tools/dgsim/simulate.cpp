@@ -8,6 +8,7 @@
 #include "camera.hpp"
 #include "clock.hpp"
 #include "dgkit/common/adis16488.hpp"
+#include "gnss_run.hpp"
 #include "imu_model.hpp"
 #include "writers.hpp"
 
@@ -180,15 +181,6 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     DGSIM_TRY(ant.Close());
   }
 
-  // ---- PPS edges ----
-  {
-    int64_t seq = 0;
-    for (double tg = std::ceil(t0); tg - t0 <= truth.duration_s(); tg += 1.0) {
-      const double te = clock.PpsEdge(tg - t0);
-      edges.push_back({EdgeLine::kPps, ++seq, te, clock.StampNs(te)});
-    }
-  }
-
   // ---- Camera ----
   const auto points = MakeControlPoints(s, truth, seed);
   const auto exposures = MakeExposures(s, truth, seed);
@@ -258,6 +250,32 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       mw.Num(m.mm.x()).Num(m.mm.y()).EndRow();
     }
     DGSIM_TRY(mw.Close());
+  }
+
+  // ---- GNSS: u-blox stream, base RINEX; PPS edges as announced by TIM-TP ----
+  if (s.gnss.enabled) {
+    std::vector<double> hotshoe;
+    for (const Exposure& e : exposures) hotshoe.push_back(e.t_hotshoe);
+    auto g = RunGnss(s, truth, hotshoe, clock, out_dir);
+    if (!g.ok()) return g.status();
+    const GnssRunSummary& gs = g.value();
+    sum.gnss_epochs = gs.rover_epochs;
+    sum.gnss_frames = gs.frames;
+    sum.gnss_outage_epochs = gs.outage_epochs;
+    sum.gnss_slips = gs.slips;
+    // The pulse of each announced second: qErr (in TIM-TP) + the residual jitter.
+    int64_t seq = 0;
+    for (size_t i = 0; i < gs.pps_t.size(); ++i) {
+      if (gs.pps_t[i] > truth.duration_s()) break;
+      const double te = clock.PpsEdge(gs.pps_t[i]);
+      edges.push_back({EdgeLine::kPps, ++seq, te, clock.StampNs(te)});
+    }
+  } else {
+    int64_t seq = 0;
+    for (double tg = std::ceil(t0); tg - t0 <= truth.duration_s(); tg += 1.0) {
+      const double te = clock.PpsEdge(tg - t0);
+      edges.push_back({EdgeLine::kPps, ++seq, te, clock.StampNs(te)});
+    }
   }
 
   // ---- GPIO edges (device view) and their truth ----

@@ -18,6 +18,7 @@ struct RunSummary {
   int64_t edges = 0;
   int lines = 0;
   double max_bank_deg = 0;
+  int64_t gnss_epochs = 0, gnss_frames = 0, gnss_outage_epochs = 0, gnss_slips = 0;
 };
 
 // The true IMU sample k of a run (instantaneous truth at the sample instant and the interval

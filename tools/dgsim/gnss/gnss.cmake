@@ -1,4 +1,4 @@
-# dgsim GNSS module (docs/dgsim-gnss.md): ephemerides, observables, u-blox streams, base RINEX.
+# dgsim GNSS module (docs/dgsim.md §11): ephemerides, observables, u-blox streams, base RINEX.
 # Included by tools/dgsim/dgsim.cmake and by tools/CMakeLists.txt; defined once.
 if(TARGET dgsim_gnss)
   return()

@@ -158,7 +158,9 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
   size_t next_event = 0;
   int mark_count = 0;
   TimeMark mark;
-  GpsTime next_pulse{(cfg.start.ns / kNsPerSecond + 1) * kNsPerSecond};
+  GpsTime last_pulse{INT64_MIN};
+  GpsTime fall_true;
+  bool fall_pending = false;
   Eigen::Vector3d pvt_gm = Eigen::Vector3d(pvt_rng.Normal(), pvt_rng.Normal(), pvt_rng.Normal());
   const double pvt_tau_s = 30.0;
   GpsTime prev_true = cfg.start - rover_interval_ns;
@@ -249,19 +251,24 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
       if (!st) return st;
     }
 
-    // TIM-TM2: the last rising and falling edge since the previous epoch.
+    // TIM-TM2 at the next epoch after an edge: only the last rising and the last falling edge
+    // since the previous epoch are reported (count tells how many rising edges there were). A
+    // falling edge after this epoch is reported at the epoch that follows it.
     bool new_r = false, new_f = false;
     while (next_event < events.size() && events[next_event] <= ep.t_true) {
-      GpsTime rise = events[next_event];
-      {
-        ++mark_count;
-        mark.rising = GpsTime{rise.ns + std::llround(cfg.event_sigma_s * 1e9 * mark_rng.Normal())};
-        GpsTime fall = rise + std::llround(cfg.event_pulse_width_s * 1e9);
-        mark.falling = GpsTime{fall.ns + std::llround(cfg.event_sigma_s * 1e9 * mark_rng.Normal())};
-        new_r = true;
-        new_f = fall <= ep.t_true;
-      }
+      const GpsTime rise = events[next_event];
+      ++mark_count;
+      mark.rising = GpsTime{rise.ns + std::llround(cfg.event_sigma_s * 1e9 * mark_rng.Normal())};
+      fall_true = rise + std::llround(cfg.event_pulse_width_s * 1e9);
+      mark.falling =
+          GpsTime{fall_true.ns + std::llround(cfg.event_sigma_s * 1e9 * mark_rng.Normal())};
+      fall_pending = true;
+      new_r = true;
       ++next_event;
+    }
+    if (fall_pending && fall_true <= ep.t_true) {
+      new_f = true;
+      fall_pending = false;
     }
     if (new_r || new_f) {
       mark.count = mark_count;
@@ -272,13 +279,20 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
       if (!st) return st;
     }
 
-    // TIM-TP: announces the next pulse once per second.
-    while (cfg.tim_tp && ep.t_true.ns >= next_pulse.ns - kNsPerSecond) {
-      double q = (pps_rng.Uniform() - 0.5) * cfg.pps_quantization_s;
-      st = emit(next_emit(), kUbxClsTim, kUbxIdTimTp, TimTpPayload(next_pulse, q));
-      if (!st) return st;
-      res.pps_edges.push_back(GpsTime{next_pulse.ns + std::llround(q * 1e9)});
-      next_pulse = next_pulse + kNsPerSecond;
+    // TIM-TP: once per second, at the first epoch whose message leaves at least 100 ms before
+    // the next whole second, it announces that second's pulse (u-blox: "the timing of the next
+    // pulse"); the pulse is then generated qErr off the whole second.
+    if (cfg.tim_tp) {
+      const GpsTime t_msg = t_emit + 1'000'000;
+      const GpsTime pulse{((t_msg.ns + 100'000'000) / kNsPerSecond + 1) * kNsPerSecond};
+      if (pulse > last_pulse) {
+        const double q = (pps_rng.Uniform() - 0.5) * cfg.pps_quantization_s;
+        st = emit(next_emit(), kUbxClsTim, kUbxIdTimTp, TimTpPayload(pulse, q));
+        if (!st) return st;
+        res.pps_edges.push_back(GpsTime{pulse.ns + std::llround(q * 1e9)});
+        res.pps_seconds.push_back(pulse);
+        last_pulse = pulse;
+      }
     }
     prev_true = ep.t_true;
     if (cfg.keep_epochs) res.rover_epochs.push_back(std::move(ep));

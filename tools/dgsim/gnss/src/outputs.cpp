@@ -200,7 +200,7 @@ std::string FormatRinex3ObsHeader(const RinexObsHeaderInfo& in) {
   char buf[128];
   o += HeaderLine("     3.04           OBSERVATION DATA    G: GPS", "RINEX VERSION / TYPE");
   o += HeaderLine(Pad(in.program, 20) + Pad("dgkit", 20) + in.run_date, "PGM / RUN BY / DATE");
-  o += HeaderLine("simulated by dgsim (see docs/dgsim-gnss.md)", "COMMENT");
+  o += HeaderLine("simulated by dgsim (see docs/dgsim.md)", "COMMENT");
   o += HeaderLine(in.marker_name, "MARKER NAME");
   o += HeaderLine("GEODETIC", "MARKER TYPE");
   o += HeaderLine(Pad("dgsim", 20) + "dgkit", "OBSERVER / AGENCY");

@@ -1,4 +1,4 @@
-// dgsim GNSS module - the public entry point (docs/dgsim-gnss.md).
+// dgsim GNSS module - the public entry point (docs/dgsim.md §11).
 //
 // SimulateGnss() takes the antenna trajectory as a callback (GPS time -> ECEF position,
 // velocity and boresight of the antenna phase centre) and a GnssSimConfig, and returns:
@@ -75,6 +75,7 @@ struct GnssSimResult {
   std::string base_nav_rinex;
   std::vector<SimEpoch> rover_epochs;  // if keep_epochs
   std::vector<GpsTime> pps_edges;      // true PPS edges (nominal second + qErr)
+  std::vector<GpsTime> pps_seconds;    // the whole second each edge (and its TIM-TP) stands for
   GnssSimStats stats;
   // All rover frames concatenated (the u-blox byte stream).
   std::vector<uint8_t> RoverStream() const;

@@ -86,7 +86,7 @@ struct SlipOutageConfig {
 struct AtmosphereConfig {
   // Relative humidity of the standard atmosphere. The wet delay falls with height (~1.4 cm
   // zenith from the ground to 300 m at 0.7); RTKLIB's relative mode models only the
-  // hydrostatic part, so this difference shows in its RTK heights (docs/dgsim-gnss.md).
+  // hydrostatic part, so this difference shows in its RTK heights (docs/dgsim.md §11).
   double relative_humidity = 0.7;
   double iono_scale = 1.0;  // true ionosphere = scale x Klobuchar
 };
