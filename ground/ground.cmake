@@ -21,3 +21,6 @@ foreach(cmd IN LISTS DGKIT_CLI_COMMANDS)
 endforeach()
 target_link_libraries(dgkit PRIVATE dgkit::common CLI11::CLI11 $<TARGET_NAME_IF_EXISTS:dgkit_io>)
 target_include_directories(dgkit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# gnss: observations, ephemerides, RINEX, models, single point positioning (docs/gnss.md).
+include(${CMAKE_CURRENT_SOURCE_DIR}/gnss/gnss.cmake OPTIONAL)

@@ -14,5 +14,7 @@ inline constexpr int kExitUsage = 2;
 void AddInfoCommand(CLI::App& app, int* exit_code);
 void AddDumpCommand(CLI::App& app, int* exit_code);
 void AddUbxCommand(CLI::App& app, int* exit_code);
+void AddRinexCommand(CLI::App& app, int* exit_code);
+void AddGnssCommand(CLI::App& app, int* exit_code);
 
 }  // namespace dgkit::cli

@@ -20,6 +20,12 @@ int main(int argc, char** argv) {
 #ifdef DGKIT_CLI_HAS_UBX
   dgkit::cli::AddUbxCommand(app, &exit_code);
 #endif
+#ifdef DGKIT_CLI_HAS_RINEX
+  dgkit::cli::AddRinexCommand(app, &exit_code);
+#endif
+#ifdef DGKIT_CLI_HAS_GNSS
+  dgkit::cli::AddGnssCommand(app, &exit_code);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
