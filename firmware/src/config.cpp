@@ -233,6 +233,18 @@ DaemonConfig Parse(const toml::table& root_table, const std::string& path) {
     }
     g.rate_hz = t.Int("rate_hz", 1, 20).value_or(g.rate_hz);
     g.configure = t.Bool("configure").value_or(true);
+    const bool cdc_acm = g.device.rfind("/dev/ttyACM", 0) == 0;
+    g.port = t.Enum<GnssPort>("port",
+                              {{"uart1", GnssPort::kUart1},
+                               {"uart2", GnssPort::kUart2},
+                               {"usb", GnssPort::kUsb}})
+                 .value_or(cdc_acm ? GnssPort::kUsb : GnssPort::kUart1);
+    g.initial_baud = t.Int("initial_baud", 9600, 921'600).value_or(g.initial_baud);
+    if (!IsStandardBaud(g.initial_baud)) {
+      t.Reject(gnss->get("initial_baud"), "initial_baud",
+               std::to_string(g.initial_baud) + " is not a standard baud rate");
+    }
+    g.ack_timeout_ms = t.Int("ack_timeout_ms", 10, 5000).value_or(g.ack_timeout_ms);
     t.Finish();
     c.gnss = g;
   }
@@ -341,7 +353,12 @@ std::string ConfigToJson(const DaemonConfig& c) {
                  {"device", g.device},
                  {"baud", g.baud},
                  {"rate_hz", g.rate_hz},
-                 {"configure", g.configure}};
+                 {"configure", g.configure},
+                 {"port", g.port == GnssPort::kUsb     ? "usb"
+                          : g.port == GnssPort::kUart2 ? "uart2"
+                                                       : "uart1"},
+                 {"initial_baud", g.initial_baud},
+                 {"ack_timeout_ms", g.ack_timeout_ms}};
   }
   j["gpio"] = nlohmann::json::array();
   for (const GpioConfig& g : c.gpio) {

@@ -142,5 +142,38 @@ TEST(Config, SyntaxErrorsAndUnreadableFiles) {
   EXPECT_EQ(dir.message(), "/tmp: is a directory, not a config file");
 }
 
+// [gnss] keys of the u-blox driver (docs/dglogd.md, "u-blox driver").
+TEST(Config, GnssPortInitialBaudAndAckTimeout) {
+  auto c = ParseConfig(kValid, "dglogd.toml");
+  ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_EQ(c->gnss->port, GnssPort::kUart1);
+  EXPECT_EQ(c->gnss->initial_baud, 9600);
+  EXPECT_EQ(c->gnss->ack_timeout_ms, 1000);
+  nlohmann::json j = nlohmann::json::parse(c->resolved_json);
+  EXPECT_EQ(j["gnss"]["port"], "uart1");
+  EXPECT_EQ(j["gnss"]["initial_baud"], 9600);
+  EXPECT_EQ(j["gnss"]["ack_timeout_ms"], 1000);
+  // A CDC-ACM node is the receiver's USB port unless told otherwise.
+  auto usb = ParseConfig(Edit("/dev/ttyS1", "/dev/ttyACM0"), "dglogd.toml");
+  ASSERT_TRUE(usb.ok()) << usb.message();
+  EXPECT_EQ(usb->gnss->port, GnssPort::kUsb);
+  auto set = ParseConfig(Edit("rate_hz = 10",
+                              "rate_hz = 10\nport = \"uart2\"\ninitial_baud = 38400\n"
+                              "ack_timeout_ms = 250"),
+                         "dglogd.toml");
+  ASSERT_TRUE(set.ok()) << set.message();
+  EXPECT_EQ(set->gnss->port, GnssPort::kUart2);
+  EXPECT_EQ(set->gnss->initial_baud, 38400);
+  EXPECT_EQ(set->gnss->ack_timeout_ms, 250);
+  j = nlohmann::json::parse(set->resolved_json);
+  EXPECT_EQ(j["gnss"]["port"], "uart2");
+  EXPECT_EQ(ErrorOf(Edit("rate_hz = 10", "rate_hz = 10\nport = \"spi\"")),
+            "dglogd.toml:22:8: key 'gnss.port': 'spi' is not one of uart1, uart2, usb");
+  EXPECT_EQ(ErrorOf(Edit("rate_hz = 10", "rate_hz = 10\ninitial_baud = 14400")),
+            "dglogd.toml:22:16: key 'gnss.initial_baud': 14400 is not a standard baud rate");
+  EXPECT_EQ(ErrorOf(Edit("rate_hz = 10", "rate_hz = 10\nack_timeout_ms = 5")),
+            "dglogd.toml:22:18: key 'gnss.ack_timeout_ms': 5 is out of range [10, 5000]");
+}
+
 }  // namespace
 }  // namespace dgkit::firmware

@@ -41,6 +41,8 @@ struct ImuConfig {
 };
 
 enum class GnssModel { kUblox6, kUblox8, kUblox9 };
+// The receiver port the logger is wired to (values: the CFG-PRT port ids).
+enum class GnssPort : uint8_t { kUart1 = 1, kUart2 = 2, kUsb = 3 };
 
 struct GnssConfig {
   GnssModel model = GnssModel::kUblox8;
@@ -49,6 +51,9 @@ struct GnssConfig {
   int64_t baud = 115'200;
   int64_t rate_hz = 10;
   bool configure = true;
+  GnssPort port = GnssPort::kUart1;  // default: usb for /dev/ttyACM*, else uart1
+  int64_t initial_baud = 9'600;      // the receiver's speed before dglogd sets `baud`
+  int64_t ack_timeout_ms = 1'000;
 };
 
 enum class GpioRole { kPps, kTrigger, kHotshoe, kOther };
