@@ -16,3 +16,6 @@ add_dependencies(dgsim_gnss_output_test dgsim)
 dgkit_add_test(NAME dgsim_rtklib_test SOURCES dgsim/dgsim_rtklib_test.cpp LIBS dgsim_core
                LABELS integration realdata)
 add_dependencies(dgsim_rtklib_test dgsim)
+dgkit_add_test(NAME dgsim_hil_test SOURCES dgsim/dgsim_hil_test.cpp LIBS dgsim_core
+               LABELS integration)
+add_dependencies(dgsim_hil_test dgsim)

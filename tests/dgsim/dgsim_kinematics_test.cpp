@@ -115,12 +115,19 @@ TEST(DgsimKinematics, Rk4OnErrorFreeImuReproducesTruthAfterTenMinutes) {
   EXPECT_LT(std::max(max_pos_err, pos_err), 0.01);
 }
 
-TEST(DgsimKinematics, TrueIncrementsAreIntegralsOfTrueRates) {
+// At 205 Hz (4-node Gauss-Legendre) and at the ADIS16488's full 2460 Hz (DEC_RATE = 0: 2 nodes).
+class DgsimIncrements : public ::testing::TestWithParam<int> {};
+
+TEST_P(DgsimIncrements, TrueIncrementsAreIntegralsOfTrueRates) {
   Scenario s = Preset("smoke").value();
+  s.imu.dec_rate = GetParam();
   const Truth truth = BuildOrDie(s);
   ImuModel imu(s.imu, 1);
+  ASSERT_EQ(imu.true_period_s() < kShortIntervalS, GetParam() == 0);
   double max_dth = 0, max_dv = 0;
-  for (int64_t k = 1; k < 25000; k += 97) {
+  // ~300 samples spread over the whole flight (static, take-off, climb, lines, the turn).
+  const int64_t n = static_cast<int64_t>(truth.duration_s() / imu.true_period_s()) - 1;
+  for (int64_t k = 1; k < n; k += n / 293) {
     const double t0 = imu.SampleTime(k - 1), t1 = imu.SampleTime(k);
     const TrueImuOutput o = TrueImuInterval(truth, t0, t1);
     // Composite Simpson with 64 sub-intervals, independent of the simulator's Gauss-Legendre.
@@ -143,6 +150,7 @@ TEST(DgsimKinematics, TrueIncrementsAreIntegralsOfTrueRates) {
   EXPECT_LT(max_dth, 1e-11);
   EXPECT_LT(max_dv, 1e-9);
 }
+INSTANTIATE_TEST_SUITE_P(DecRate, DgsimIncrements, ::testing::Values(11, 0));
 
 TEST(DgsimKinematics, PositionVelocityAttitudeAreConsistent) {
   const Truth truth = BuildOrDie(Preset("smoke").value());

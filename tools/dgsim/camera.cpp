@@ -96,7 +96,9 @@ std::vector<Exposure> MakeExposures(const Scenario& s, const Truth& truth, uint6
     const double s2 = (centre + 0.5 * f.block_length_m * u_a - L.start_en_m).dot(d);
     const double s_in = std::min(s1, s2) - 0.5 * along, s_out = std::max(s1, s2) + 0.5 * along;
     const double length = (L.t_end - L.t_start) * L.ground_speed_mps;
-    for (double sj = std::max(0.0, s_in); sj <= std::min(s_out, length) + 1e-9; sj += base) {
+    // Along-line distance of each trigger: every `base` metres, or every trigger_interval_s.
+    const double step = c.trigger_interval_s > 0 ? c.trigger_interval_s * L.ground_speed_mps : base;
+    for (double sj = std::max(0.0, s_in); sj <= std::min(s_out, length) + 1e-9; sj += step) {
       Exposure e;
       e.id = ++id;
       e.line = L.index;

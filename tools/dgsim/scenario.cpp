@@ -118,6 +118,7 @@ std::vector<Param> Schema(Scenario& s) {
   D("camera.p2", &s.camera.p2, -1e-2, 1e-2);
   D("camera.b1", &s.camera.b1, -1e-2, 1e-2);
   D("camera.b2", &s.camera.b2, -1e-2, 1e-2);
+  D("camera.trigger_interval_s", &s.camera.trigger_interval_s, 0, 60);
   D("camera.exposure_delay_s", &s.camera.exposure_delay_s, -1, 1);
   D("camera.exposure_jitter_s", &s.camera.exposure_jitter_s, 0, 0.1);
   D("camera.hotshoe_latency_s", &s.camera.hotshoe_latency_s, -0.1, 0.1);
@@ -160,6 +161,7 @@ std::vector<Param> Schema(Scenario& s) {
   D("bundle.position_sigma_m", &s.bundle.position_sigma_m, 0, 100);
   D("bundle.attitude_sigma_deg", &s.bundle.attitude_sigma_deg, 0, 10);
   D("output.antenna_rate_hz", &s.output.antenna_rate_hz, 0.1, 100);
+  I("output.trajectory_decimation", &s.output.trajectory_decimation, 1, 100000);
   return p;
 }
 

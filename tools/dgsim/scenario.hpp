@@ -116,6 +116,7 @@ struct CameraParams {
   double p2 = -3.0e-6;
   double b1 = 5.0e-5;
   double b2 = -2.0e-5;
+  double trigger_interval_s = 0.0;    // 0: at the forward-overlap base; else every this many s
   double exposure_delay_s = 0.1;      // t_exposure = t_trigger + delay + jitter
   double exposure_jitter_s = 0.0005;  // 1 sigma
   double hotshoe_latency_s = 0.0;     // hot-shoe edge after mid-exposure
@@ -176,7 +177,8 @@ struct BundleParams {
 };
 
 struct OutputParams {
-  double antenna_rate_hz = 10.0;  // antenna.csv at GPS-time multiples of 1/rate
+  double antenna_rate_hz = 10.0;      // antenna.csv at GPS-time multiples of 1/rate
+  int64_t trajectory_decimation = 1;  // trajectory.csv: every n-th IMU sample (1 = every one)
 };
 
 struct Scenario {

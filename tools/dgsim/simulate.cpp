@@ -19,6 +19,7 @@ constexpr std::array<double, 4> kGl4X = {-0.8611363115940526, -0.339981043584856
                                          0.3399810435848563, 0.8611363115940526};
 constexpr std::array<double, 4> kGl4W = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
                                          0.3478548451374538};
+constexpr double kGl2X = 0.5773502691896257;  // 1/sqrt(3), weights 1
 
 #define DGSIM_TRY(expr)         \
   do {                          \
@@ -39,12 +40,20 @@ std::string MatToml(const Eigen::Matrix3d& m) {
 
 TrueImuOutput TrueImuInterval(const Truth& truth, double t_prev, double t) {
   TrueImuOutput o;
-  const ImuState st = truth.Imu(t);
-  o.w_ib_b = st.w_ib_b;
-  o.f_b = st.f_b;
+  o.state = truth.Imu(t);
+  o.w_ib_b = o.state.w_ib_b;
+  o.f_b = o.state.f_b;
   o.dtheta.setZero();
   o.dv.setZero();
   const double h = 0.5 * (t - t_prev), m = 0.5 * (t + t_prev);
+  if (t - t_prev < kShortIntervalS) {
+    for (double x : {-kGl2X, kGl2X}) {
+      const ImuState q = truth.Imu(m + h * x);
+      o.dtheta += h * q.w_ib_b;
+      o.dv += h * q.f_b;
+    }
+    return o;
+  }
   for (int k = 0; k < 4; ++k) {
     const ImuState q = truth.Imu(m + h * kGl4X[k]);
     o.dtheta += h * kGl4W[k] * q.w_ib_b;
@@ -111,21 +120,23 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     imu.Measure(&smp);
     t_prev = t;
 
-    const ImuState st = truth.Imu(t);
-    const Geodetic g = EarthFrames::GeodeticFromEcef(st.r_e);
-    const Eigen::Matrix3d R_n_e = EarthFrames::RneFromLatLon(g.lat_rad, g.lon_rad);
-    const Eigen::Vector3d v_n = R_n_e.transpose() * st.v_e;
-    const Eigen::Vector3d rpy = RpyFromRbn(R_n_e.transpose() * st.R_b_e);
-    traj.Num(t0 + t).Num(st.r_e.x()).Num(st.r_e.y()).Num(st.r_e.z());
-    traj.Num(g.lat_rad / kDeg).Num(g.lon_rad / kDeg).Num(g.h_m);
-    traj.Num(st.p_m.x()).Num(st.p_m.y()).Num(st.p_m.z());
-    traj.Num(v_n.x()).Num(v_n.y()).Num(v_n.z());
-    traj.Num(rpy.x() / kDeg).Num(rpy.y() / kDeg).Num(rpy.z() / kDeg);
-    for (int i = 0; i < 3; ++i) traj.Num(smp.f_true[i]);
-    for (int i = 0; i < 3; ++i) traj.Num(smp.w_true[i]);
-    for (int i = 0; i < 3; ++i) traj.Num(smp.dtheta_true[i]);
-    for (int i = 0; i < 3; ++i) traj.Num(smp.dv_true[i]);
-    traj.EndRow();
+    if (k % s.output.trajectory_decimation == 0) {
+      const ImuState& st = tru.state;
+      const Geodetic g = EarthFrames::GeodeticFromEcef(st.r_e);
+      const Eigen::Matrix3d R_n_e = EarthFrames::RneFromLatLon(g.lat_rad, g.lon_rad);
+      const Eigen::Vector3d v_n = R_n_e.transpose() * st.v_e;
+      const Eigen::Vector3d rpy = RpyFromRbn(R_n_e.transpose() * st.R_b_e);
+      traj.Num(t0 + t).Num(st.r_e.x()).Num(st.r_e.y()).Num(st.r_e.z());
+      traj.Num(g.lat_rad / kDeg).Num(g.lon_rad / kDeg).Num(g.h_m);
+      traj.Num(st.p_m.x()).Num(st.p_m.y()).Num(st.p_m.z());
+      traj.Num(v_n.x()).Num(v_n.y()).Num(v_n.z());
+      traj.Num(rpy.x() / kDeg).Num(rpy.y() / kDeg).Num(rpy.z() / kDeg);
+      for (int i = 0; i < 3; ++i) traj.Num(smp.f_true[i]);
+      for (int i = 0; i < 3; ++i) traj.Num(smp.w_true[i]);
+      for (int i = 0; i < 3; ++i) traj.Num(smp.dtheta_true[i]);
+      for (int i = 0; i < 3; ++i) traj.Num(smp.dv_true[i]);
+      traj.EndRow();
+    }
 
     dev.Int(k + 1);
     for (int i = 0; i < 3; ++i) dev.Num(smp.w_meas[i]);

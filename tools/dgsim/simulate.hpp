@@ -22,9 +22,14 @@ struct RunSummary {
 };
 
 // The true IMU sample k of a run (instantaneous truth at the sample instant and the interval
-// increments by 4-point Gauss-Legendre quadrature), without errors. Shared by the run and tests.
+// increments by Gauss-Legendre quadrature), without errors. Shared by the run and tests.
+// Intervals longer than kShortIntervalS use 4 nodes; shorter ones (the ADIS16488's full 2460 Hz)
+// 2 nodes, whose error term (dt^5/4320 times the 4th derivative) is below 1e-12 there
+// (docs/dgsim.md section 5).
+inline constexpr double kShortIntervalS = 0.5e-3;
 struct TrueImuOutput {
   Eigen::Vector3d w_ib_b, f_b, dtheta, dv;
+  ImuState state;  // the truth at t
 };
 TrueImuOutput TrueImuInterval(const Truth& truth, double t_prev, double t);
 

@@ -438,11 +438,20 @@ ImuState Truth::Imu(double t) const {
   const Jet udot = up_.RateJet(t);
   const Jet alpha = airborne_.ValueJet(t);
   const Jet beta = vib_env_.ValueJet(t);
-  const Jet T = Jet::Variable(t);
   auto sum = [&](const std::vector<Sinusoid>& terms, const Jet& env) {
     Jet acc(0.0);
     if (env.IsZero()) return acc;
-    for (const auto& term : terms) acc += Sin(term.omega * T + term.phase) * term.amp;
+    // a sin(w t + phase) and its derivatives in closed form (the jet of a sinusoid of t).
+    static_assert(kJetOrder == 3, "the closed-form sinusoid jet has 4 coefficients");
+    for (const auto& term : terms) {
+      const double u = term.omega * t + term.phase;
+      const double as = term.amp * std::sin(u), ac = term.amp * std::cos(u);
+      const double w = term.omega;
+      acc.c[0] += as;
+      acc.c[1] += w * ac;
+      acc.c[2] -= 0.5 * w * w * as;
+      acc.c[3] -= (1.0 / 6.0) * w * w * w * ac;
+    }
     return acc * env;
   };
   Jet disp[3], ang[3];
