@@ -1,0 +1,3 @@
+# GPIO input, trigger output and CAN drivers, status socket, sd_notify, systemd/udev files,
+# libusb backend (issue 4; docs/dglogd.md, docs/hal.md).
+dgkit_add_test(NAME fwdrivers_gpio_driver_test SOURCES fwdrivers/gpio_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit TIMEOUT 120)
