@@ -1,3 +1,4 @@
 # GPIO input, trigger output and CAN drivers, status socket, sd_notify, systemd/udev files,
 # libusb backend (issue 4; docs/dglogd.md, docs/hal.md).
 dgkit_add_test(NAME fwdrivers_gpio_driver_test SOURCES fwdrivers/gpio_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit TIMEOUT 120)
+dgkit_add_test(NAME fwdrivers_usb_bulk_test SOURCES fwdrivers/usb_bulk_test.cpp LIBS dgkit::hal LABELS unit)
