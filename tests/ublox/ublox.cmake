@@ -5,7 +5,7 @@ dgkit_add_test(NAME ublox_emulator_test SOURCES ublox/ublox_emulator_test.cpp
 dgkit_add_test(NAME ublox_driver_sim_test SOURCES ublox/ublox_driver_sim_test.cpp
                LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME ublox_realdata_test SOURCES ublox/ublox_realdata_test.cpp
-               LIBS dgkit::firmware Threads::Threads LABELS integration realdata)
+               LIBS dgkit::firmware Threads::Threads LABELS realdata)
 # Issue 4 must-show 2: real serial on a pty pair, real time (about 4 s).
 dgkit_add_test(NAME ublox_pty_test SOURCES ublox/ublox_pty_test.cpp
                LIBS dgkit::firmware Threads::Threads LABELS integration TIMEOUT 60)
