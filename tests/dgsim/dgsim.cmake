@@ -19,3 +19,6 @@ add_dependencies(dgsim_rtklib_test dgsim)
 dgkit_add_test(NAME dgsim_hil_test SOURCES dgsim/dgsim_hil_test.cpp LIBS dgsim_core
                LABELS integration)
 add_dependencies(dgsim_hil_test dgsim)
+dgkit_add_test(NAME dgsim_mmqg_test SOURCES dgsim/dgsim_mmqg_test.cpp LIBS dgsim_core
+               LABELS integration)
+add_dependencies(dgsim_mmqg_test dgsim)

@@ -15,7 +15,8 @@ target_include_directories(dgsim_core PUBLIC ${DGSIM_DIR} ${GeographicLib_INCLUD
 target_link_libraries(dgsim_core PUBLIC dgkit::common dgsim::gnss PkgConfig::TOMLPP
                       ${GeographicLib_LIBRARIES})
 target_compile_definitions(dgsim_core PRIVATE
-  DGSIM_DEFAULT_EPHEMERIS="${DGKIT_DATA_DIR}/gnss/geonet-rtk/30400920.05n")
+  DGSIM_DEFAULT_EPHEMERIS="${DGKIT_DATA_DIR}/gnss/geonet-rtk/30400920.05n"
+  DGSIM_DEFAULT_MMQG_LAYOUT="${PROJECT_SOURCE_DIR}/common/layouts/mmq-g.assumed.json")
 
 add_executable(dgsim ${DGSIM_DIR}/main.cpp)
 target_link_libraries(dgsim PRIVATE dgsim_core CLI11::CLI11)

@@ -11,10 +11,14 @@
 
 #include <toml++/toml.h>
 
+#include "dgkit/common/serial_imu_frame.hpp"
 #include "dgkit/common/time.hpp"
 
 #ifndef DGSIM_DEFAULT_EPHEMERIS
 #define DGSIM_DEFAULT_EPHEMERIS ""
+#endif
+#ifndef DGSIM_DEFAULT_MMQG_LAYOUT
+#define DGSIM_DEFAULT_MMQG_LAYOUT ""
 #endif
 
 namespace dgsim {
@@ -104,6 +108,11 @@ std::vector<Param> Schema(Scenario& s) {
   D("imu.accel_quant_mps", &s.imu.accel_quant_mps, 0, 1);
   D("imu.bias_corr_min_s", &s.imu.bias_corr_min_s, 1e-4, 1e3);
   D("imu.bias_corr_max_s", &s.imu.bias_corr_max_s, 1, 1e7);
+  S("imu.serial_layout", &s.imu.serial_layout);
+  I("imu.serial_baud", &s.imu.serial_baud, 1200, 20000000);
+  D("imu.serial_delay_us", &s.imu.serial_delay_us, 0, 1e6);
+  D("imu.serial_latency_us", &s.imu.serial_latency_us, 0, 1e6);
+  D("imu.serial_jitter_us", &s.imu.serial_jitter_us, 0, 1e6);
   S("camera.model", &s.camera.model);
   I("camera.width_px", &s.camera.width_px, 16, 100000);
   I("camera.height_px", &s.camera.height_px, 16, 100000);
@@ -171,6 +180,9 @@ Scenario Base() {
   // (the GNSS step then has to be given a file).
   const std::filesystem::path e = std::filesystem::path(DGSIM_DEFAULT_EPHEMERIS).lexically_normal();
   if (std::filesystem::is_regular_file(e)) s.gnss.ephemeris = e.string();
+  const std::filesystem::path l =
+      std::filesystem::path(DGSIM_DEFAULT_MMQG_LAYOUT).lexically_normal();
+  if (std::filesystem::is_regular_file(l)) s.imu.serial_layout = l.string();
   return s;
 }
 
@@ -424,6 +436,15 @@ dgkit::Status ValidateScenario(const Scenario& s, const std::string& where) {
     return err("flight.forward_overlap", "overlap must be below 1");
   if (!s.gnss.ephemeris.empty() && !std::filesystem::is_regular_file(s.gnss.ephemeris))
     return err("gnss.ephemeris", "file not found: " + s.gnss.ephemeris);
+  if (s.imu.model == "MMQ-G") {
+    if (s.imu.serial_layout.empty())
+      return err("imu.serial_layout",
+                 "no layout file (the default " DGSIM_DEFAULT_MMQG_LAYOUT " is missing)");
+    if (!std::filesystem::is_regular_file(s.imu.serial_layout))
+      return err("imu.serial_layout", "file not found: " + s.imu.serial_layout);
+    auto layout = dgkit::serial_imu::LoadLayout(s.imu.serial_layout);
+    if (!layout.ok()) return err("imu.serial_layout", layout.message());
+  }
   if (s.gnss.enabled) {
     if (s.gnss.ephemeris.empty())
       return err("gnss.ephemeris", "no navigation file (the default " DGSIM_DEFAULT_EPHEMERIS
@@ -477,6 +498,7 @@ dgkit::Result<Scenario> LoadScenarioFile(const std::string& path) {
                                 ": key 'preset': " + base.message());
   Scenario s = base.value();
   const std::string default_ephemeris = s.gnss.ephemeris;
+  const std::string default_layout = s.imu.serial_layout;
   Loader loader;
   loader.file = path;
   for (auto& p : Schema(s)) loader.params.emplace(p.key, p);
@@ -486,15 +508,20 @@ dgkit::Result<Scenario> LoadScenarioFile(const std::string& path) {
     auto it = loader.lines.find(key);
     return path + ":" + std::to_string(it == loader.lines.end() ? 1 : it->second);
   };
-  // Relative file paths are relative to the scenario file.
-  if (loader.lines.count("gnss.ephemeris") && !s.gnss.ephemeris.empty()) {
-    std::filesystem::path e(s.gnss.ephemeris);
-    if (e.is_relative()) e = std::filesystem::path(path).parent_path() / e;
-    s.gnss.ephemeris = e.lexically_normal().string();
-  } else if (!std::filesystem::is_regular_file(s.gnss.ephemeris)) {
-    s.gnss.ephemeris = default_ephemeris;
-    if (!std::filesystem::is_regular_file(s.gnss.ephemeris)) s.gnss.ephemeris.clear();
-  }
+  // Relative file paths are relative to the scenario file; a path not given falls back to the
+  // built-in default (or nothing when that is missing too).
+  auto resolve = [&](const std::string& key, std::string* value, const std::string& fallback) {
+    if (loader.lines.count(key) && !value->empty()) {
+      std::filesystem::path e(*value);
+      if (e.is_relative()) e = std::filesystem::path(path).parent_path() / e;
+      *value = e.lexically_normal().string();
+    } else if (!std::filesystem::is_regular_file(*value)) {
+      *value = fallback;
+      if (!std::filesystem::is_regular_file(*value)) value->clear();
+    }
+  };
+  resolve("gnss.ephemeris", &s.gnss.ephemeris, default_ephemeris);
+  resolve("imu.serial_layout", &s.imu.serial_layout, default_layout);
   // Cross-parameter rules, reported at the line of the key they name.
   Scenario probe = s;
   dgkit::Status st = ValidateScenario(probe, "");

@@ -98,6 +98,13 @@ struct ImuParams {
   // Flicker approximation of bias instability: Gauss-Markov terms, two per decade.
   double bias_corr_min_s = 0.01;
   double bias_corr_max_s = 30000.0;
+  // MMQ-G serial frames (devices/imu_mmqg.bin). The layout and the link are ASSUMED: the MMQ-G
+  // ICD is not public (docs/imu-codecs.md section 2.4).
+  std::string serial_layout;         // layout JSON; default common/layouts/mmq-g.assumed.json
+  int64_t serial_baud = 460800;      // 8N1
+  double serial_delay_us = 100.0;    // sample instant -> first byte on the wire
+  double serial_latency_us = 200.0;  // last byte on the wire -> the logger's read returns
+  double serial_jitter_us = 50.0;    // 1 sigma of that latency
 };
 
 struct CameraParams {

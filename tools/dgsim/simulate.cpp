@@ -8,6 +8,7 @@
 #include "camera.hpp"
 #include "clock.hpp"
 #include "dgkit/common/adis16488.hpp"
+#include "dgkit/common/serial_imu_frame.hpp"
 #include "gnss_run.hpp"
 #include "imu_model.hpp"
 #include "writers.hpp"
@@ -101,7 +102,23 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   DGSIM_TRY(dev.Open(ddir + (adis ? "imu_adis16488.csv" : "imu_mmqg.csv"),
                      "seq,w_x_rps,w_y_rps,w_z_rps,f_x_mps2,f_y_mps2,f_z_mps2,dtheta_x_rad,"
                      "dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps"));
-  std::vector<uint8_t> adis_bin;
+  std::vector<uint8_t> adis_bin, serial_bin;
+  // MMQ-G: frames of the table-driven serial layout (docs/imu-codecs.md section 2), sent after
+  // each sample instant; their arrival on the logger clock (chunks) is the sample's timing.
+  dgkit::serial_imu::Layout layout;
+  std::vector<double> serial_send_t;
+  std::vector<int64_t> serial_len;
+  uint32_t counter_mask = 0xFFFF;
+  if (!adis) {
+    auto l = dgkit::serial_imu::LoadLayout(s.imu.serial_layout);
+    if (!l.ok())
+      return dgkit::Status::Error(WhereKey(s, "imu.serial_layout") +
+                                  ": key 'imu.serial_layout': " + l.message());
+    layout = l.value();
+    for (const auto& f : layout.fields)
+      if (f.quantity == dgkit::serial_imu::Quantity::kCounter && FieldSize(f.type) < 4)
+        counter_mask = (1u << (8 * FieldSize(f.type))) - 1;
+  }
   const double T = imu.true_period_s();
   double t_prev = imu.SampleTime(0) - T;
   double next_bias_t = 0.0;
@@ -154,6 +171,23 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       a.dv_s_m_s = smp.dv_meas;
       const auto bytes = dgkit::adis16488::SampleWordsToBytes(dgkit::adis16488::EncodeSample(a));
       adis_bin.insert(adis_bin.end(), bytes.begin(), bytes.end());
+    } else {
+      dgkit::serial_imu::SerialImuSample q;
+      q.counter = static_cast<uint32_t>(k + 1) & counter_mask;
+      q.status = 0;
+      q.temperature_degC = 25.0;
+      q.rate_s_rad_s = smp.w_meas;
+      q.accel_s_m_s2 = smp.f_meas;
+      q.dtheta_s_rad = smp.dtheta_meas;
+      q.dv_s_m_s = smp.dv_meas;
+      auto frame = dgkit::serial_imu::EncodeFrame(
+          layout, dgkit::serial_imu::FieldValuesFromSample(layout, q));
+      if (!frame.ok())
+        return dgkit::Status::Error(s.imu.serial_layout + ": sample " + std::to_string(k + 1) +
+                                    ": " + frame.message());
+      serial_bin.insert(serial_bin.end(), frame->begin(), frame->end());
+      serial_send_t.push_back(t + s.imu.serial_delay_us * 1e-6);
+      serial_len.push_back(static_cast<int64_t>(frame->size()));
     }
     if (t >= next_bias_t) {
       bias.Num(t0 + t);
@@ -162,15 +196,26 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       bias.EndRow();
       next_bias_t += 1.0;
     }
-    edges.push_back(
-        {EdgeLine::kDataReady, k + 1, t, clock.StampNs(t + s.clock.dr_latency_us * 1e-6)});
+    if (adis)  // a serial IMU has no data-ready line: its frames' arrival times stand for it
+      edges.push_back(
+          {EdgeLine::kDataReady, k + 1, t, clock.StampNs(t + s.clock.dr_latency_us * 1e-6)});
     ++sum.imu_samples;
   }
   DGSIM_TRY(traj.Close());
   DGSIM_TRY(dev.Close());
   DGSIM_TRY(bias.Close());
-  if (adis)
+  if (adis) {
     DGSIM_TRY(WriteBinaryFile(ddir + "imu_adis16488.bin", adis_bin.data(), adis_bin.size()));
+  } else {
+    DGSIM_TRY(WriteBinaryFile(ddir + "imu_mmqg.bin", serial_bin.data(), serial_bin.size()));
+    auto chunks =
+        UartChunks(serial_send_t, serial_len, s.imu.serial_baud, s.imu.serial_latency_us * 1e-6,
+                   s.imu.serial_jitter_us * 1e-6, clock, seed, "imu.serial", 1.0);
+    if (!chunks.ok())
+      return dgkit::Status::Error(WhereKey(s, "imu.serial_baud") +
+                                  ": key 'imu.serial_baud': " + chunks.message());
+    DGSIM_TRY(WriteChunks(ddir + "imu_mmqg_chunks.csv", chunks.value()));
+  }
 
   // ---- Antenna path at GPS-time multiples of 1/rate ----
   {
