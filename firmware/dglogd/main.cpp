@@ -157,8 +157,13 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   run.pipeline = PipelineFromConfig(config, out_dir);
   run.pipeline.writer.start_mono = start;
   run.pipeline.capture_watermark = true;  // the same record stream on every run
-  run.pipeline.writer_idle_ns = 50'000'000;
-  run.pipeline.writer.sync = speed > 0;  // paced replays behave as a flight; max speed: no fsync
+  // Max speed: few steps of virtual time. Paced: as in flight, so that what a kill loses is
+  // bounded by the sync interval and not by the writer's sleep.
+  run.pipeline.writer_idle_ns = speed > 0 ? 2'000'000 : 50'000'000;
+  // No fdatasync in replay: it guards against power cuts, which a replay does not model, and its
+  // latency would stall virtual time. The buffer is still written out every sync interval, so a
+  // killed replay loses at most that much (tests/firmware/faults_test.cpp).
+  run.pipeline.writer.sync = false;
   run.metadata = BaseMetadata(config);
   run.metadata["replay"] = {{"from", in_dir}, {"origin", input->origin}};
 
@@ -185,8 +190,13 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double span_s = static_cast<double>(end - start) * 1e-9;
-  std::fprintf(stderr, "dglogd: replayed %.1f s of %s in %.2f s (%.0fx real time)\n", span_s,
-               in_dir.c_str(), wall_s, wall_s > 0 ? span_s / wall_s : 0.0);
+  if (g_stop.load()) {
+    std::fprintf(stderr, "dglogd: replay of %s stopped by a signal after %.2f s\n", in_dir.c_str(),
+                 wall_s);
+  } else {
+    std::fprintf(stderr, "dglogd: replayed %.1f s of %s in %.2f s (%.0fx real time)\n", span_s,
+                 in_dir.c_str(), wall_s, wall_s > 0 ? span_s / wall_s : 0.0);
+  }
   return Finish(result, "replay");
 }
 

@@ -192,7 +192,9 @@ void SetSpan(ReplayInput* in) {
     see(in->gnss_chunks.back().arrival);
   }
   if (lo == INT64_MAX) lo = hi = 0;
-  in->start = MonoTime{lo - 1'000'000};  // 1 ms before the first event
+  // The logger starts 3 s before the first event: time for the drivers to configure their
+  // devices (the u-blox answers on the virtual clock), as dglogd starts before a flight.
+  in->start = MonoTime{lo - 3'000'000'000};
   in->end = MonoTime{hi};
 }
 

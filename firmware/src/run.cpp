@@ -6,6 +6,19 @@ namespace dgkit::firmware {
 
 Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<bool>& stop,
                             const OnStarted& on_started) {
+  // The calling thread takes part in virtual time while it configures (a driver may wait for an
+  // answer on the clock) and until the drivers' threads are counted, so that time can neither
+  // stall nor run ahead meanwhile.
+  clock->AddParticipant();
+  struct Leave {
+    hal::Clock* clock;
+    bool done = false;
+    void operator()() {
+      if (!done) clock->RemoveParticipant();
+      done = true;
+    }
+    ~Leave() { (*this)(); }
+  } leave{clock};
   nlohmann::json sources = nlohmann::json::array();
   for (auto& d : run.drivers) {
     if (Status st = d->Configure(clock); !st.ok()) return st;
@@ -41,6 +54,7 @@ Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<
       clock->RemoveParticipant();
     });
   }
+  leave();
   if (on_started) on_started(p, channels);
   for (std::thread& t : threads) t.join();
 

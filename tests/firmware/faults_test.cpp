@@ -1,0 +1,234 @@
+// Issue 4, must-show 3: faults of the logger process, on `dglogd --replay` of dgsim's smoke
+// output. kill -9 at 100 random moments of a paced replay: every segment reads back, the records
+// are exactly the first records of an undisturbed replay, and what is lost is bounded by the sync
+// interval (200 ms of capture time). SIGTERM loses nothing. A file size limit (a full disk for
+// the writer): writing stops with an error, the process stays up to the end of the replay, and the
+// files written so far read back.
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "cli_runner.hpp"
+#include "dgkit/common/log_reader.hpp"
+
+namespace dgkit {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCommand;
+
+std::string Dglogd() {
+  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
+}
+std::string Dgsim() {
+  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
+}
+
+std::string Root() {
+  static const std::string root = [] {
+    const fs::path p = fs::temp_directory_path() / ("dgkit_faults_" + std::to_string(getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p.string();
+  }();
+  return root;
+}
+
+struct Rec {
+  log::RecordType type;
+  uint16_t source;
+  int64_t capture;
+  std::vector<uint8_t> payload;
+  bool operator==(const Rec&) const = default;
+};
+
+struct ReadBack {
+  std::vector<Rec> data;  // every record except status records
+  int64_t start_wall_ns = 0;
+  int64_t start_mono_ns = 0;
+  size_t damage = 0, torn_tails = 0, segments = 0;
+  std::string error;
+  std::optional<log::StatusRecord> last_status;
+};
+
+ReadBack Read(const std::string& dir) {
+  ReadBack rb;
+  auto r = log::LogReader::Open({dir});
+  if (!r.ok()) {
+    rb.error = r.status().message();
+    return rb;
+  }
+  rb.start_wall_ns = r->header().start_wall_ns;
+  rb.start_mono_ns = r->header().start_mono.ns;
+  rb.segments = r->segments().size();
+  log::Record rec;
+  while (r->Next(&rec)) {
+    if (rec.type == log::RecordType::kStatus) {
+      rb.last_status = *log::StatusRecord::Decode(rec.payload);
+      continue;
+    }
+    rb.data.push_back({rec.type, rec.source, rec.capture.ns,
+                       std::vector<uint8_t>(rec.payload.begin(), rec.payload.end())});
+  }
+  rb.damage = r->damage().size();
+  rb.torn_tails = r->torn_tails().size();
+  return rb;
+}
+
+int64_t WallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+pid_t Spawn(const std::vector<std::string>& args, rlim_t fsize_limit = RLIM_INFINITY) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (fsize_limit != RLIM_INFINITY) {
+      rlimit rl{fsize_limit, fsize_limit};
+      setrlimit(RLIMIT_FSIZE, &rl);
+    }
+    freopen("/dev/null", "w", stdout);
+    freopen((Root() + "/child-stderr-" + std::to_string(getpid())).c_str(), "w", stderr);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+class Faults : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sim_ = new std::string(Root() + "/sim");
+    auto r = RunCommand(Dgsim(), {"--preset", "smoke", "--seed", "3", "--out", *sim_});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string ref = Root() + "/reference";
+    auto p = RunCommand(Dglogd(), {"--replay", *sim_, "--out", ref});
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    reference_ = new ReadBack(Read(ref));
+    ASSERT_GT(reference_->data.size(), 10'000u);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(Root());
+    delete sim_;
+    delete reference_;
+  }
+  static std::string* sim_;
+  static ReadBack* reference_;
+};
+std::string* Faults::sim_ = nullptr;
+ReadBack* Faults::reference_ = nullptr;
+
+// The records of `got` are the first records of the reference, exactly.
+void ExpectPrefix(const ReadBack& got, const ReadBack& ref, const std::string& what) {
+  ASSERT_LE(got.data.size(), ref.data.size()) << what;
+  for (size_t i = 0; i < got.data.size(); ++i) {
+    ASSERT_TRUE(got.data[i] == ref.data[i]) << what << ": record " << i << " differs";
+  }
+}
+
+TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
+  std::mt19937_64 rng(20261214);
+  std::uniform_int_distribution<int> delay_ms(150, 900);
+  int64_t worst_loss_ns = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const std::string out = Root() + "/kill-" + std::to_string(trial);
+    // Paced at 10x: 200 ms of capture time is 20 ms of wall time.
+    const double speed = 10;
+    const pid_t pid = Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10"});
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    const int64_t kill_wall = WallNs();
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended before the kill";
+    const ReadBack got = Read(out);
+    ASSERT_TRUE(got.error.empty()) << "trial " << trial << ": " << got.error;
+    EXPECT_EQ(got.damage, 0u) << "trial " << trial;
+    EXPECT_LE(got.torn_tails, 1u) << "trial " << trial;
+    ExpectPrefix(got, *reference_, "trial " + std::to_string(trial));
+    // Capture time reached at the kill: the virtual clock runs at `speed` x the wall clock from
+    // about when the log was opened (the pacer starts a little earlier, so this is an upper bound
+    // of the loss).
+    const int64_t reached =
+        got.start_mono_ns +
+        static_cast<int64_t>(static_cast<double>(kill_wall - got.start_wall_ns) * speed);
+    // Lost: from the first record of the reference that is not in the log up to the kill.
+    const int64_t first_missing = got.data.size() < reference_->data.size()
+                                      ? reference_->data[got.data.size()].capture
+                                      : reached;
+    const int64_t loss = std::max<int64_t>(0, reached - first_missing);
+    worst_loss_ns = std::max(worst_loss_ns, loss);
+    // 200 ms sync interval + the writer's 2 ms idle + 10 ms pacer steps + 100 ms of scheduling
+    // slack on a loaded 2-core machine (10 ms of wall time at 10x).
+    EXPECT_LE(loss, 310'000'000) << "trial " << trial << ": lost " << loss / 1e6 << " ms";
+    fs::remove_all(out);
+  }
+  RecordProperty("worst_loss_ms", std::to_string(worst_loss_ns / 1'000'000));
+  std::printf("worst loss over 100 kills: %.1f ms of capture time\n", worst_loss_ns / 1e6);
+}
+
+TEST_F(Faults, SigtermDrainsEveryRingAndClosesCleanly) {
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::string out = Root() + "/term-" + std::to_string(trial);
+    const pid_t pid = Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + 100 * trial));
+    ASSERT_EQ(kill(pid, SIGTERM), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    const ReadBack got = Read(out);
+    ASSERT_TRUE(got.error.empty()) << got.error;
+    EXPECT_EQ(got.damage, 0u);
+    EXPECT_EQ(got.torn_tails, 0u) << "closed cleanly";
+    ExpectPrefix(got, *reference_, "SIGTERM trial " + std::to_string(trial));
+    EXPECT_LT(got.data.size(), reference_->data.size()) << "stopped early";
+    // Every record a driver emitted was written: the last status counts as many per source as
+    // the log holds, and none was dropped or overflowed.
+    ASSERT_TRUE(got.last_status.has_value());
+    for (const auto& s : got.last_status->sources) {
+      const auto n = std::count_if(got.data.begin(), got.data.end(),
+                                   [&](const Rec& r) { return r.source == s.source; });
+      EXPECT_EQ(s.records, static_cast<uint64_t>(n)) << "source " << s.source;
+      EXPECT_EQ(s.drops, 0u);
+      EXPECT_EQ(s.ring_overflows, 0u);
+    }
+    fs::remove_all(out);
+  }
+}
+
+TEST_F(Faults, FullDiskStopsWritingKeepsTheProcessUpAndTheFilesValid) {
+  const std::string out = Root() + "/full";
+  const pid_t pid = Spawn({Dglogd(), "--replay", *sim_, "--out", out}, 400'000);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "no SIGXFSZ: the process must not be killed by the limit";
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = testing::ReadWholeFile(Root() + "/child-stderr-" + std::to_string(pid));
+  EXPECT_NE(err.find("dglogd: writing stopped: "), std::string::npos) << err;
+  EXPECT_NE(err.find("records not written"), std::string::npos) << err;
+  // It ran to the end of the replay (it stayed up): the whole flight was replayed.
+  EXPECT_NE(err.find("dglogd: replayed "), std::string::npos) << err;
+  const ReadBack got = Read(out);
+  ASSERT_TRUE(got.error.empty()) << got.error;
+  EXPECT_EQ(got.damage, 0u);
+  EXPECT_GT(got.data.size(), 1000u);
+  ExpectPrefix(got, *reference_, "full disk");
+  EXPECT_LT(got.data.size(), reference_->data.size());
+}
+
+}  // namespace
+}  // namespace dgkit
