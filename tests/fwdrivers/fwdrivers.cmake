@@ -2,3 +2,5 @@
 # libusb backend (issue 4; docs/dglogd.md, docs/hal.md).
 dgkit_add_test(NAME fwdrivers_gpio_driver_test SOURCES fwdrivers/gpio_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit TIMEOUT 120)
 dgkit_add_test(NAME fwdrivers_usb_bulk_test SOURCES fwdrivers/usb_bulk_test.cpp LIBS dgkit::hal LABELS unit)
+dgkit_add_test(NAME fwdrivers_status_socket_test SOURCES fwdrivers/status_socket_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
+dgkit_add_test(NAME fwdrivers_sd_notify_test SOURCES fwdrivers/sd_notify_test.cpp LIBS dgkit::firmware LABELS unit)
