@@ -79,7 +79,7 @@ SatState BroadcastSatState(const GpsEphemeris& eph, GpsTime t, double dt_s) {
   SatState s;
   s.sat = eph.sat;
   s.tgd_s = eph.tgd_s;
-  s.ura_m = eph.ura_m;
+  s.ura_m = UraMetres(eph.ura_index);  // nominal of the index (files carry odd metres)
   s.iode = eph.iode;
   s.health = eph.health;
   // IS-GPS-200 Table 20-IV.
@@ -144,12 +144,16 @@ std::optional<SatAtTransmit> SatelliteAtTransmit(const NavStore& nav, SatId sat,
   if (!eph) return std::nullopt;
   // t = t_sv - dt_sv(t); the polynomial is evaluated at t (two passes suffice: dt changes by
   // af1 * dt ~ 1e-15 s between them).
-  double dt = BroadcastClockPolynomial(*eph, t_sv, t_sv_frac);
-  dt = BroadcastClockPolynomial(*eph, t_sv, t_sv_frac - dt);
+  // IS-GPS-200 20.3.3.3.3.1: t = t_sv - dt_sv, dt_sv with the relativistic term, evaluated at t.
+  // The polynomial first, then the full correction from the state at that time (the
+  // relativistic term, < 25 ns, changes by < 1e-13 s between the passes).
+  const double dt_poly = BroadcastClockPolynomial(*eph, t_sv, t_sv_frac);
+  SatState s = BroadcastSatState(*eph, t_sv, t_sv_frac - dt_poly);
+  s = BroadcastSatState(*eph, t_sv, t_sv_frac - s.dt_s);
   SatAtTransmit out;
   out.eph = eph;
   out.t_tx = t_sv;
-  out.t_tx_frac_s = t_sv_frac - dt;
+  out.t_tx_frac_s = t_sv_frac - s.dt_s;
   out.state = BroadcastSatState(*eph, t_sv, out.t_tx_frac_s);
   return out;
 }

@@ -18,8 +18,11 @@ double UraMetres(int ura_index) {
 }
 
 int UraIndexFromMetres(double ura_m) {
+  // IS-GPS-200 20.3.3.3.1.3: index N covers URA up to these bounds (0 < URA <= 2.4 m is N = 0).
+  static constexpr double kUpper[15] = {2.4,  3.4,   4.85,  6.85,  9.65,   13.65,  24.0,  48.0,
+                                        96.0, 192.0, 384.0, 768.0, 1536.0, 3072.0, 6144.0};
   for (int i = 0; i < 15; ++i) {
-    if (ura_m <= UraMetres(i) * (1 + 1e-9)) return i;
+    if (ura_m <= kUpper[i] * (1 + 1e-9)) return i;
   }
   return 15;
 }

@@ -663,7 +663,7 @@ struct ObsParser {
       if (IsBlank(line)) continue;
       if (v3 && line[0] != '>') {
         return Error("epoch", "expected an epoch line starting with '>', found " +
-                                  Quote(Column(line, 0, 20)));
+                                  Quote(Trim(Column(line, 0, 20))));
       }
       ObsEpoch e;
       int flag = 0, nsat = 0;

@@ -21,7 +21,7 @@ struct GpsEphemeris {
   double tgd_s = 0;   // L1-L2 group delay differential T_GD
   int iodc = 0;       // 10 bits
   int ura_index = 0;  // 4 bits; ura_m is the nominal value of that index
-  double ura_m = 0;
+  double ura_m = 0;  // as broadcast (nominal of the index) or as read from a file
   int health = 0;  // 6 bits of subframe 1 (0 = all signals OK)
   int codes_on_l2 = 0;
   int l2p_data_flag = 0;
@@ -53,7 +53,8 @@ struct GpsEphemeris {
 // IS-GPS-200 20.3.3.3.1.3: nominal URA in metres of a URA index (2.0, 2.8, 4.0, 5.7, 8, 11.3,
 // 16, 32 ... 4096; index 15 "no accuracy prediction" gives 6144, the bound of index 14).
 double UraMetres(int ura_index);
-// The smallest index whose nominal URA is >= ura_m (RINEX files carry the metres).
+// The index whose range holds ura_m (upper bounds 2.4, 3.4, 4.85, 6.85, 9.65, 13.65, 24, 48 ...
+// 6144 m); RINEX files carry metres.
 int UraIndexFromMetres(double ura_m);
 // IS-GPS-200 20.3.4.4: fit interval in hours from the fit interval flag and IODC.
 double FitIntervalHours(bool fit_interval_flag, int iodc);

@@ -1,0 +1,160 @@
+// `dgkit gnss --mode single --rover OBS|UBX|LOG_DIR --nav NAV... [--elmask DEG] -o OUT.pos
+// [--json FILE]`: GNSS positioning into RTKLIB's .pos layout (docs/gnss.md, docs/cli.md).
+// Exit 0 ok, 1 bad input, 2 usage.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "dgkit/gnss/rinex.hpp"
+#include "dgkit/gnss/solution_io.hpp"
+#include "dgkit/gnss/spp.hpp"
+#include "dgkit/gnss/ubx_input.hpp"
+
+namespace dgkit::cli {
+
+namespace {
+
+struct GnssArgs {
+  std::string mode = "single";
+  std::string rover;
+  std::vector<std::string> nav;
+  std::string out;
+  std::string json_path;
+  double elmask_deg = 15.0;
+  std::string iono = "brdc";
+  std::string tropo = "saas";
+  std::string tropo_map = "niell";
+  std::string weight = "elevation";
+  bool no_raim = false;
+  std::string time_format = "cal";
+  int source = -1;
+};
+
+int RunGnss(const GnssArgs& a) {
+  if (a.mode != "single") {
+    std::fprintf(stderr, "dgkit gnss: --mode %s is not available yet (this version: single)\n",
+                 a.mode.c_str());
+    return kExitUsage;
+  }
+  gnss::UbxDecodeOptions uopt;
+  uopt.log_source = a.source;
+  std::string kind;
+  auto rover = gnss::ReadObservationInput(a.rover, uopt, &kind);
+  if (!rover.ok()) {
+    std::fprintf(stderr, "dgkit gnss: %s\n", rover.message().c_str());
+    return kExitBadInput;
+  }
+  for (const std::string& p : rover->problems) std::fprintf(stderr, "dgkit gnss: %s\n", p.c_str());
+  if (rover->obs.epochs.empty()) {
+    std::fprintf(stderr, "dgkit gnss: %s: no observation epochs\n", a.rover.c_str());
+    return kExitBadInput;
+  }
+  gnss::NavStore nav = std::move(rover->nav);
+  for (const std::string& path : a.nav) {
+    auto n = gnss::ReadRinexNav(path);
+    if (!n.ok()) {
+      std::fprintf(stderr, "dgkit gnss: %s\n", n.message().c_str());
+      return kExitBadInput;
+    }
+    nav.Merge(*n);
+  }
+  if (nav.size() == 0) {
+    std::fprintf(stderr, "dgkit gnss: no GPS ephemerides in %s%s\n", a.rover.c_str(),
+                 a.nav.empty() ? " (give --nav FILE)" : " or the --nav files");
+    return kExitBadInput;
+  }
+  gnss::SppOptions o;
+  o.elevation_mask_rad = a.elmask_deg * 3.14159265358979323846 / 180.0;
+  o.iono = a.iono == "off" ? gnss::IonoModel::kOff : gnss::IonoModel::kKlobuchar;
+  o.tropo = a.tropo == "off" ? gnss::TropoModel::kOff : gnss::TropoModel::kSaastamoinen;
+  o.tropo_mapping =
+      a.tropo_map == "cosz" ? gnss::TropoMapping::kCosZenith : gnss::TropoMapping::kNiell;
+  o.weight = a.weight == "cn0"     ? gnss::WeightModel::kCn0
+             : a.weight == "equal" ? gnss::WeightModel::kEqual
+                                   : gnss::WeightModel::kElevation;
+  o.raim = !a.no_raim;
+  if (o.iono == gnss::IonoModel::kKlobuchar && !nav.iono.valid) {
+    std::fprintf(stderr,
+                 "dgkit gnss: no Klobuchar coefficients in the navigation data: the ionosphere "
+                 "is not corrected\n");
+  }
+  gnss::SppRunStats stats;
+  const std::vector<gnss::PvtSolution> sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats);
+  gnss::PosWriteOptions w;
+  w.program = std::string("dgkit ver.") + DGKIT_VERSION;
+  w.input_files.push_back(a.rover);
+  for (const std::string& n : a.nav) w.input_files.push_back(n);
+  w.time_format =
+      a.time_format == "tow" ? gnss::PosTimeFormat::kWeekTow : gnss::PosTimeFormat::kCalendar;
+  if (Status st = gnss::WritePos(a.out, sols, w); !st.ok()) {
+    std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
+    return kExitBadInput;
+  }
+  std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(), sols.size(),
+              static_cast<unsigned long long>(stats.epochs));
+  if (!a.json_path.empty()) {
+    nlohmann::json j = gnss::SolutionSummaryJson(sols, stats.epochs);
+    j["mode"] = a.mode;
+    j["rover"] = a.rover;
+    j["rover_kind"] = kind;
+    j["nav"] = a.nav;
+    j["pos_file"] = a.out;
+    j["options"] = {{"elmask_deg", a.elmask_deg}, {"iono", a.iono},     {"tropo", a.tropo},
+                    {"tropo_map", a.tropo_map},   {"weight", a.weight}, {"raim", o.raim}};
+    j["no_solution"] = {{"too_few_satellites", stats.too_few_satellites},
+                        {"not_converged", stats.not_converged},
+                        {"chi2_rejected", stats.chi2_rejected},
+                        {"gdop_rejected", stats.gdop_rejected}};
+    j["raim_exclusions"] = stats.raim_exclusions;
+    j["satellite_epochs_without_ephemeris"] = stats.no_ephemeris;
+    j["satellite_epochs_unhealthy"] = stats.unhealthy;
+    if (kind != "rinex") j["input_stats"] = gnss::UbxDecodeStatsToJson(rover->stats);
+    j["problems"] = rover->problems;
+    std::ofstream out(a.json_path);
+    out << j.dump(2) << '\n';
+    if (!out) {
+      std::fprintf(stderr, "dgkit gnss: %s: cannot write\n", a.json_path.c_str());
+      return kExitBadInput;
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddGnssCommand(CLI::App& app, int* exit_code) {
+  auto a = std::make_shared<GnssArgs>();
+  CLI::App* cmd = app.add_subcommand("gnss", "GNSS positioning into an RTKLIB-layout .pos file");
+  cmd->add_option("--mode", a->mode, "positioning mode (this version: single)")
+      ->check(CLI::IsMember({"single", "dgps", "kinematic", "static"}));
+  cmd->add_option("--rover", a->rover,
+                  "rover: RINEX observation file, UBX capture or log directory")
+      ->required();
+  cmd->add_option("--nav", a->nav, "RINEX navigation file(s) (GPS, RINEX 2 or 3)");
+  cmd->add_option("-o,--output", a->out, "output .pos file")->required();
+  cmd->add_option("--json", a->json_path, "write a JSON summary to this file");
+  cmd->add_option("--elmask", a->elmask_deg, "elevation mask in degrees (default 15)")
+      ->check(CLI::Range(-90.0, 90.0));
+  cmd->add_option("--iono", a->iono, "ionosphere: brdc (Klobuchar) or off")
+      ->check(CLI::IsMember({"brdc", "off"}));
+  cmd->add_option("--tropo", a->tropo, "troposphere: saas (Saastamoinen) or off")
+      ->check(CLI::IsMember({"saas", "off"}));
+  cmd->add_option("--tropo-map", a->tropo_map, "troposphere mapping: niell or cosz (1/cos z)")
+      ->check(CLI::IsMember({"niell", "cosz"}));
+  cmd->add_option("--weight", a->weight, "code weighting: elevation, cn0 or equal")
+      ->check(CLI::IsMember({"elevation", "cn0", "equal"}));
+  cmd->add_flag("--no-raim", a->no_raim, "do not exclude satellites on a failed chi-square test");
+  cmd->add_option("--time-format", a->time_format,
+                  "time column: cal (yyyy/mm/dd) or tow (week tow)")
+      ->check(CLI::IsMember({"cal", "tow"}));
+  cmd->add_option("--source", a->source, "log rover: the gnss_raw source id (default: first met)");
+  cmd->callback([a, exit_code]() { *exit_code = RunGnss(*a); });
+}
+
+}  // namespace dgkit::cli
