@@ -158,9 +158,7 @@ std::vector<UbloxDriver::Command> UbloxDriver::Commands() const {
 }
 
 Status UbloxDriver::Configure(hal::Clock* clock) {
-  clock_ = clock;
-  // This thread waits on the clock from here on: in replay it must count as a participant.
-  clock_->AddParticipant();
+  clock_ = clock;  // the caller is a participant of it (run.hpp): waits advance virtual time
   const bool configure = options_.configure;
   line_baud_ = 0;
   Status st = SetLineBaud(configure ? options_.initial_baud : options_.baud);
@@ -176,7 +174,6 @@ Status UbloxDriver::Configure(hal::Clock* clock) {
       mon_ver_error_ = mv.message();
     }
   }
-  clock_->RemoveParticipant();
   if (lost_during_wait_) {
     // A device that vanishes while being configured is a configuration failure; Run starts
     // from a reopen if it is called anyway.

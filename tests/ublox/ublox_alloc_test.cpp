@@ -60,6 +60,7 @@ uint64_t RunAllocations(int frames, uint64_t* records) {
   dev.Play(
       hal::RecordingSource(ublox_testing::FrameStream(frames, start + 500'000'000, 10'000'000)));
   UbloxDriver driver(UbloxDriverOptions{}, dev.stream());
+  clock.AddParticipant();  // the only one: the virtual clock jumps without waking anybody
   EXPECT_TRUE(driver.Configure(&clock).ok());
   CountingChannel ch;
   std::atomic<bool> stop{false};
@@ -68,7 +69,6 @@ uint64_t RunAllocations(int frames, uint64_t* records) {
   ctx.clock = &clock;
   ctx.stop = &stop;
   ctx.note = [](MonoTime, const std::string&) {};
-  clock.AddParticipant();  // the only one: the virtual clock jumps without waking anybody
   const uint64_t before = t_allocations;
   driver.Run(ctx);
   const uint64_t n = t_allocations - before;

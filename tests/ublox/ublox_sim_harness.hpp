@@ -36,24 +36,26 @@ inline firmware::PipelineOptions ReplayPipeline(const std::string& dir, MonoTime
   return o;
 }
 
-// Configure() from this thread (not a participant: the driver makes itself one), then Run on a
-// thread until the simulated stream is exhausted.
+// As RunLogger does: this thread is a participant of the clock while it configures the driver
+// and until the driver's thread and the writer are counted; then Run on a thread until the
+// simulated stream is exhausted.
 inline DriverRun RunSimDriver(hal::VirtualClock& clock, hal::SimByteStream* stream,
                               const firmware::UbloxDriverOptions& options, const std::string& dir) {
   DriverRun out;
   firmware::UbloxDriver driver(options, stream);
+  clock.AddParticipant();
   out.configure = driver.Configure(&clock);
   out.configured_at = clock.Now();
   out.metadata = driver.Metadata();
-  if (!out.configure.ok()) return out;
   auto p = firmware::Pipeline::Create(ReplayPipeline(dir, clock.Now()), &clock);
-  if (!p.ok()) {
-    out.configure = p.status();
+  if (!out.configure.ok() || !p.ok()) {
+    if (out.configure.ok()) out.configure = p.status();
+    clock.RemoveParticipant();
     return out;
   }
   firmware::Channel* ch =
       (*p)->AddChannel(driver.source(), driver.large_records(), driver.ring_slots());
-  clock.AddParticipant();
+  clock.AddParticipant();  // the driver's thread
   (*p)->Start();
   std::atomic<bool> stop{false};
   firmware::DriverContext ctx;
@@ -66,6 +68,7 @@ inline DriverRun RunSimDriver(hal::VirtualClock& clock, hal::SimByteStream* stre
     ch->Close(clock.Now());
     clock.RemoveParticipant();
   });
+  clock.RemoveParticipant();  // this thread
   th.join();
   (void)(*p)->StopAndJoin();
   out.counters = driver.counters();

@@ -23,8 +23,9 @@
 // answers to the configuration (ACK/NAK of the message waited for, MON-VER) are not logged as
 // gnss_raw records: the configuration outcome is in the metadata and in notes.
 //
-// Waits use the clock passed to Configure() and DriverContext::clock: in replay call Configure()
-// from a participant of the VirtualClock.
+// Waits use the clock passed to Configure() and DriverContext::clock. Configure() waits for
+// answers on the clock, so in replay its caller must be a participant of the VirtualClock (as
+// RunLogger's thread is while it configures the drivers).
 #pragma once
 
 #include <cstdint>
