@@ -11,3 +11,14 @@ target_link_libraries(dgkit_firmware PUBLIC dgkit::common dgkit::hal PRIVATE Pkg
 
 add_executable(dglogd dglogd/main.cpp)
 target_link_libraries(dglogd PRIVATE dgkit::firmware)
+
+# Installation on the payload (docs/dglogd.md, "systemd and udev"), for prefix /usr:
+# `cmake --install BUILD --component dglogd --prefix /usr`.
+set(DGKIT_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING "systemd system unit directory (relative to the prefix)")
+set(DGKIT_UDEV_RULES_DIR "lib/udev/rules.d" CACHE STRING "udev rules directory (relative to the prefix)")
+install(TARGETS dglogd RUNTIME DESTINATION bin COMPONENT dglogd)
+install(FILES systemd/dglogd.service DESTINATION ${DGKIT_SYSTEMD_UNIT_DIR} COMPONENT dglogd)
+install(FILES systemd/dglogd.sysusers DESTINATION lib/sysusers.d RENAME dglogd.conf COMPONENT dglogd)
+install(FILES systemd/dglogd.tmpfiles DESTINATION lib/tmpfiles.d RENAME dglogd.conf COMPONENT dglogd)
+install(FILES udev/99-dglogd.rules DESTINATION ${DGKIT_UDEV_RULES_DIR} COMPONENT dglogd)
+install(FILES ${PROJECT_SOURCE_DIR}/docs/dglogd.md DESTINATION share/doc/dgkit COMPONENT dglogd)

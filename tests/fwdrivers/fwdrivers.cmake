@@ -4,3 +4,5 @@ dgkit_add_test(NAME fwdrivers_gpio_driver_test SOURCES fwdrivers/gpio_driver_tes
 dgkit_add_test(NAME fwdrivers_usb_bulk_test SOURCES fwdrivers/usb_bulk_test.cpp LIBS dgkit::hal LABELS unit)
 dgkit_add_test(NAME fwdrivers_status_socket_test SOURCES fwdrivers/status_socket_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME fwdrivers_sd_notify_test SOURCES fwdrivers/sd_notify_test.cpp LIBS dgkit::firmware LABELS unit)
+dgkit_add_test(NAME fwdrivers_systemd_files_test SOURCES fwdrivers/systemd_files_test.cpp LIBS dgkit::firmware LABELS unit)
+add_dependencies(fwdrivers_systemd_files_test dglogd)
