@@ -82,18 +82,24 @@ void UbxGnssDecoder::AddFrame(uint8_t cls, uint8_t id, std::span<const uint8_t> 
   }
 }
 
-void UbxGnssDecoder::AddEpoch(ObsEpoch&& epoch) {
+bool UbxGnssDecoder::AcceptTime(GpsTime t) {
+  // Checked before the measurements touch the tracking state, so that a dropped epoch leaves
+  // no trace in the next one's flags.
   if (!data_.obs.epochs.empty()) {
     const GpsTime last = data_.obs.epochs.back().t;
-    if (epoch.t == last) {
+    if (t == last) {
       ++data_.stats.epochs_duplicate;
-      return;
+      return false;
     }
-    if (epoch.t < last) {
+    if (t < last) {
       ++data_.stats.epochs_out_of_order;
-      return;
+      return false;
     }
   }
+  return true;
+}
+
+void UbxGnssDecoder::AddEpoch(ObsEpoch&& epoch) {
   last_epoch_t_ = epoch.t;
   ++data_.stats.epochs;
   data_.obs.epochs.push_back(std::move(epoch));
@@ -108,6 +114,7 @@ void UbxGnssDecoder::AddRaw(std::span<const uint8_t> payload) {
   }
   ObsEpoch ep;
   ep.t = FromWeekTow(raw->week, int64_t{raw->itow_ms} * 1'000'000);
+  if (!AcceptTime(ep.t)) return;
   ep.sats.reserve(raw->sats.size());
   for (const ubx::RxmRawSat& m : raw->sats) {
     auto sat = SatFromUbxSvid(m.sv);
@@ -158,6 +165,7 @@ void UbxGnssDecoder::AddRawx(std::span<const uint8_t> payload) {
   }
   ObsEpoch ep;
   ep.t = FromWeekTowSeconds(raw->week, raw->rcv_tow_s);
+  if (!AcceptTime(ep.t)) return;
   const bool clock_reset = raw->rec_stat & 0x02;
   const double dt_ms =
       data_.obs.epochs.empty() ? 0 : static_cast<double>(ep.t - last_epoch_t_) * 1e-6;

@@ -75,6 +75,7 @@ class UbxGnssDecoder {
   void AddRawx(std::span<const uint8_t> payload);
   void AddSfrb(std::span<const uint8_t> payload);
   void AddSfrbx(std::span<const uint8_t> payload);
+  bool AcceptTime(GpsTime t);
   void AddEpoch(ObsEpoch&& epoch);
 
   struct TrackState {
