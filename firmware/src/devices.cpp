@@ -1,7 +1,11 @@
 #include "dgkit/firmware/devices.hpp"
 
 #include "dgkit/firmware/adis16488_driver.hpp"
+#include "dgkit/firmware/gpio_driver.hpp"
+#include "dgkit/firmware/ublox_driver.hpp"
 #include "dgkit/hal/real.hpp"
+#include "dgkit/hal/sim_gpio.hpp"
+#include "dgkit/hal/ublox_emulator.hpp"
 
 namespace dgkit::firmware {
 
@@ -104,11 +108,23 @@ Result<Devices> MakeReplayDevices(ReplayInput& input, hal::VirtualClock* clock,
     d.imu_data_ready = Keep(
         &d, std::make_unique<hal::SimEdgeEvents>(clock, std::move(input.data_ready), "imu-dr"));
   }
+  if (config.gnss) {
+    if (!input.has_gnss)
+      return Status::Error(input.path + ": the replay input has no u-blox stream");
+    hal::UbloxEmulatorOptions o = config.gnss->model == GnssModel::kUblox6
+                                      ? hal::UbloxEmulatorOptions::Ublox6()
+                                      : hal::UbloxEmulatorOptions::UbloxM8();
+    o.initial_baud = static_cast<uint32_t>(config.gnss->initial_baud);
+    auto dev = std::make_shared<hal::SimUbloxDevice>(clock, o, "ublox-emulator");
+    dev->Play(hal::ChunksSource(std::move(input.gnss_chunks)));
+    d.gnss = dev->stream();
+    d.owned.push_back(dev);
+  }
   for (const GpioConfig& g : config.gpio) {
     for (ReplayLine& l : input.lines) {
       if (l.name == g.name) {
         d.gpio[g.name] =
-            Keep(&d, std::make_unique<hal::SimEdgeEvents>(clock, std::move(l.events), l.name));
+            Keep(&d, std::make_unique<hal::SimGpioLine>(clock, std::move(l.events), l.name));
       }
     }
     if (!d.gpio.count(g.name)) {
@@ -135,6 +151,16 @@ Result<std::vector<std::unique_ptr<Driver>>> BuildDrivers(const DaemonConfig& co
     o.timing.stall_us = static_cast<uint16_t>(imu.spi_stall_us);
     drivers.push_back(
         std::make_unique<Adis16488Driver>(o, devices.imu_spi, devices.imu_data_ready));
+  }
+  if (config.gnss) {
+    drivers.push_back(
+        std::make_unique<UbloxDriver>(UbloxDriverOptionsFromConfig(*config.gnss), devices.gnss));
+  }
+  for (const GpioConfig& g : config.gpio) {
+    hal::EdgeEvents* events = devices.gpio.count(g.name) ? devices.gpio.at(g.name) : nullptr;
+    if (!events) return Status::Error(config.path + ": gpio '" + g.name + "' has no device");
+    drivers.push_back(std::make_unique<GpioInputDriver>(
+        GpioInputOptionsFromConfig(g, static_cast<uint16_t>(g.line)), events));
   }
   return drivers;
 }

@@ -10,6 +10,7 @@
 
 #include "dgkit/common/adis16488.hpp"
 #include "dgkit/common/log_reader.hpp"
+#include "dgkit/hal/ublox_emulator.hpp"
 
 namespace dgkit::firmware {
 
@@ -130,47 +131,6 @@ Status LoadGpioEdges(const std::string& path, ReplayInput* in) {
       });
 }
 
-Status LoadUbloxChunks(const std::string& ubx_path, const std::string& csv_path, ReplayInput* in) {
-  auto bytes = ReadWhole(ubx_path);
-  if (!bytes.ok()) return bytes.status();
-  uint64_t next_offset = 0;
-  Status st = ForEachCsvRow(
-      csv_path, "offset,length,mono_ns",
-      [&](size_t ln, const std::vector<std::string_view>& f) -> Status {
-        if (f.size() != 3) {
-          return RowError(csv_path, ln, "offset", std::to_string(f.size()) + " fields, expected 3");
-        }
-        uint64_t offset = 0, length = 0;
-        int64_t mono = 0;
-        if (!ParseInt(f[0], &offset)) return RowError(csv_path, ln, "offset", "not an integer");
-        if (!ParseInt(f[1], &length)) return RowError(csv_path, ln, "length", "not an integer");
-        if (!ParseInt(f[2], &mono)) return RowError(csv_path, ln, "mono_ns", "not an integer");
-        if (offset != next_offset) {
-          return RowError(csv_path, ln, "offset",
-                          std::to_string(offset) + " leaves a gap or overlap (expected " +
-                              std::to_string(next_offset) + ")");
-        }
-        if (offset + length > bytes->size()) {
-          return RowError(csv_path, ln, "length", "runs past the end of " + ubx_path);
-        }
-        if (!in->gnss_chunks.empty() && mono < in->gnss_chunks.back().arrival.ns) {
-          return RowError(csv_path, ln, "mono_ns", "arrival times go backwards");
-        }
-        in->gnss_chunks.push_back(
-            {MonoTime{mono},
-             std::vector<uint8_t>(bytes->begin() + static_cast<ptrdiff_t>(offset),
-                                  bytes->begin() + static_cast<ptrdiff_t>(offset + length))});
-        next_offset = offset + length;
-        return Status::Ok();
-      });
-  if (!st.ok()) return st;
-  if (next_offset != bytes->size()) {
-    return Status::Error(csv_path + ": covers " + std::to_string(next_offset) + " of the " +
-                         std::to_string(bytes->size()) + " bytes of " + ubx_path);
-  }
-  return Status::Ok();
-}
-
 void SetSpan(ReplayInput* in) {
   int64_t lo = INT64_MAX, hi = INT64_MIN;
   auto see = [&](MonoTime t) {
@@ -250,7 +210,13 @@ Result<ReplayInput> LoadDgsimOutput(const std::string& dir) {
     if (!fs::exists(chunks)) {
       return Status::Error(chunks + ": missing (the arrival times of " + ubx + ")");
     }
-    if (Status st = LoadUbloxChunks(ubx, chunks, &in); !st.ok()) return st;
+    auto rec = hal::LoadUbxRecording(ubx, chunks);
+    if (!rec.ok()) return rec.status();
+    for (const hal::UbxRecording::Piece& piece : rec->pieces) {
+      const auto from = rec->bytes.begin() + static_cast<ptrdiff_t>(piece.offset);
+      in.gnss_chunks.push_back(
+          {piece.arrival, std::vector<uint8_t>(from, from + static_cast<ptrdiff_t>(piece.length))});
+    }
     in.has_gnss = true;
   }
   SetSpan(&in);
@@ -285,8 +251,8 @@ Result<ReplayInput> LoadLogForReplay(const std::string& dir) {
     } else if (type == "gnss_raw") {
       gnss_source = src;
       in.has_gnss = true;
-      in.gnss_model = s.value("model_config", s.value("config_model", std::string("ublox8")));
-    } else if (type == "gpio_event" && s.value("direction", std::string("input")) == "input") {
+      in.gnss_model = s.value("model", std::string("ublox8"));
+    } else if (type == "gpio_event" && s.value("model", std::string()) == "gpio-input") {
       ReplayLine l;
       l.name = s.value("name", "line" + std::to_string(src));
       l.role = s.value("role", std::string("other"));

@@ -5,6 +5,10 @@ dgkit_add_test(NAME firmware_time_sync_test SOURCES firmware/time_sync_test.cpp 
 dgkit_add_test(NAME firmware_spsc_ring_test SOURCES firmware/spsc_ring_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME firmware_pipeline_test SOURCES firmware/pipeline_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME firmware_adis16488_driver_test SOURCES firmware/adis16488_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
+# dglogd --replay on dgsim's smoke preset (runs the dgsim and dglogd binaries).
+dgkit_add_test(NAME firmware_replay_test SOURCES firmware/replay_test.cpp LIBS dgkit::firmware
+               LABELS integration)
+add_dependencies(firmware_replay_test dglogd dgsim)
 # Issue 4 must-show 3: kill -9 at 100 moments, SIGTERM, full disk (runs dgsim and dglogd).
 dgkit_add_test(NAME firmware_faults_test SOURCES firmware/faults_test.cpp LIBS dgkit::common
                LABELS slow TIMEOUT 600)
