@@ -7,4 +7,8 @@ if(TARGET dgkit_gnss)
   # Runs convbin and rnx2rtkp (Debian package rtklib) when installed.
   dgkit_add_test(NAME gnss_realdata_test SOURCES gnss/realdata_test.cpp LIBS dgkit::gnss
                  LABELS realdata TIMEOUT 120)
+  # Runs the built dgkit binary.
+  dgkit_add_test(NAME gnss_cli_test SOURCES gnss/cli_test.cpp
+                 LIBS dgkit::gnss nlohmann_json::nlohmann_json LABELS integration realdata)
+  add_dependencies(gnss_cli_test dgkit)
 endif()
