@@ -9,6 +9,11 @@ dgkit_add_test(NAME firmware_adis16488_driver_test SOURCES firmware/adis16488_dr
 dgkit_add_test(NAME firmware_replay_test SOURCES firmware/replay_test.cpp LIBS dgkit::firmware
                LABELS integration)
 add_dependencies(firmware_replay_test dglogd dgsim)
+# The same on the 10-minute ADIS-300 flight at 2460 Hz (tools/dgsim/scenarios/adis-300-hil.toml).
+dgkit_add_test(NAME firmware_replay_hil_test SOURCES firmware/replay_test.cpp LIBS dgkit::firmware
+               LABELS slow TIMEOUT 900)
+target_compile_definitions(firmware_replay_hil_test PRIVATE DGKIT_REPLAY_HIL=1)
+add_dependencies(firmware_replay_hil_test dglogd dgsim)
 # Issue 4 must-show 3: kill -9 at 100 moments, SIGTERM, full disk (runs dgsim and dglogd).
 dgkit_add_test(NAME firmware_faults_test SOURCES firmware/faults_test.cpp LIBS dgkit::common
                LABELS slow TIMEOUT 600)

@@ -1,7 +1,7 @@
-// dglogd --replay (issue 4, must-show 1 on the smoke preset; the full 10-minute ADIS-300 run is
-// in replay_hil_test): dgsim's device streams through the daemon's drivers and writer on the
-// simulated HAL, read back and compared with what dgsim wrote; a replay of that log gives the same
-// record stream.
+// dglogd --replay (issue 4, must-show 1): on the smoke preset (firmware_replay_test) and, compiled
+// with DGKIT_REPLAY_HIL, on the full 10-minute ADIS-300 HIL scenario (firmware_replay_hil_test):
+// dgsim's device streams through the daemon's drivers and writer on the simulated HAL, read back
+// and compared with what dgsim wrote; a replay of that log gives the same record stream.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -85,7 +85,16 @@ class ReplaySmoke : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     sim_ = new std::string(Tmp("sim"));
+#ifdef DGKIT_REPLAY_HIL
+    // Issue 4, must-show 1: the 10-minute ADIS-300 flight, ADIS16488 at 2460 Hz, u-blox M8 at
+    // 10 Hz, PPS, 2 Hz triggers with hot-shoe.
+    auto r = RunCommand(
+        Dgsim(),
+        {"--scenario", std::string(DGKIT_SOURCE_DIR) + "/tools/dgsim/scenarios/adis-300-hil.toml",
+         "--out", *sim_});
+#else
     auto r = RunCommand(Dgsim(), {"--preset", "smoke", "--seed", "7", "--out", *sim_});
+#endif
     ASSERT_EQ(r.exit_code, 0) << r.err;
     log1_ = new std::string(Tmp("log1"));
     auto p = RunCommand(Dglogd(), {"--replay", *sim_, "--out", *log1_});
