@@ -6,3 +6,4 @@ dgkit_add_test(NAME fwdrivers_status_socket_test SOURCES fwdrivers/status_socket
 dgkit_add_test(NAME fwdrivers_sd_notify_test SOURCES fwdrivers/sd_notify_test.cpp LIBS dgkit::firmware LABELS unit)
 dgkit_add_test(NAME fwdrivers_systemd_files_test SOURCES fwdrivers/systemd_files_test.cpp LIBS dgkit::firmware LABELS unit)
 add_dependencies(fwdrivers_systemd_files_test dglogd)
+dgkit_add_test(NAME fwdrivers_device_drivers_test SOURCES fwdrivers/device_drivers_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)

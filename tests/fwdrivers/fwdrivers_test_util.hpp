@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -99,13 +100,14 @@ inline ReadBack ReadLog(const std::string& dir) {
 
 inline constexpr int64_t kStartNs = 1'000'000'000;
 
-// Configures the drivers, opens a pipeline (replay options: no fdatasync, capture watermark)
-// into dir/run, runs every driver on its own participant thread until all have returned, then
-// drains and closes the log. `extra` (optional) runs on one more participant thread (e.g. to
-// set `stop` at a virtual time).
-inline void RunDrivers(hal::VirtualClock* clock, const std::vector<Driver*>& drivers,
+// Configures the drivers, opens a pipeline (no fdatasync; on a virtual clock with the replay
+// capture watermark) into `dir`, runs every driver on its own participant thread until all have
+// returned, then drains and closes the log. `extra` (optional) runs on one more participant
+// thread (e.g. to set `stop` at a virtual time).
+inline void RunDrivers(hal::Clock* clock, const std::vector<Driver*>& drivers,
                        const std::string& dir, std::atomic<bool>* stop,
                        const std::function<void()>& extra = {}) {
+  const bool virtual_clock = dynamic_cast<hal::VirtualClock*>(clock) != nullptr;
   nlohmann::json sources = nlohmann::json::array();
   for (Driver* d : drivers) {
     Status st = d->Configure(clock);
@@ -117,9 +119,9 @@ inline void RunDrivers(hal::VirtualClock* clock, const std::vector<Driver*>& dri
   o.writer.sync = false;
   o.writer.start_mono = clock->Now();
   o.writer.metadata_json = nlohmann::json{{"sources", sources}}.dump();
-  o.writer_idle_ns = 50'000'000;
+  o.writer_idle_ns = virtual_clock ? 50'000'000 : 2'000'000;
   o.min_free_bytes = 0;
-  o.capture_watermark = true;
+  o.capture_watermark = virtual_clock;
   auto p = Pipeline::Create(o, clock);
   ASSERT_TRUE(p.ok()) << p.status().message();
   Pipeline& pipeline = **p;
