@@ -21,9 +21,10 @@ void VirtualClock::AdvanceLocked() {
   if (stopped_ || participants_ == 0 || blocked_ < participants_ || waiting_.empty()) return;
   // Everyone waits. If the earliest wake-up is already due its owner is about to run; else jump.
   const int64_t earliest = waiting_.begin()->first;
-  if (earliest > now_.ns) {
-    now_ = MonoTime{earliest};
-    cv_.notify_all();
+  if (earliest > now_.ns) now_ = MonoTime{earliest};
+  // Wake the waiters that are due (all of them at this instant), nobody else.
+  for (auto it = waiting_.begin(); it != waiting_.end() && it->first <= now_.ns; ++it) {
+    it->second->notify_one();
   }
 }
 
@@ -37,10 +38,11 @@ void VirtualClock::SleepUntil(MonoTime t) {
     now_ = t;
     return;
   }
-  auto it = waiting_.emplace(t.ns, 0);
+  std::condition_variable cv;
+  auto it = waiting_.emplace(t.ns, &cv);
   ++blocked_;
   AdvanceLocked();
-  cv_.wait(lock, [&] { return stopped_ || now_ >= t; });
+  cv.wait(lock, [&] { return stopped_ || now_ >= t; });
   waiting_.erase(it);
   --blocked_;
 }
@@ -59,7 +61,7 @@ void VirtualClock::RemoveParticipant() {
 void VirtualClock::Stop() {
   std::lock_guard<std::mutex> lock(mu_);
   stopped_ = true;
-  cv_.notify_all();
+  for (auto& [t, cv] : waiting_) cv->notify_one();
 }
 
 }  // namespace dgkit::hal

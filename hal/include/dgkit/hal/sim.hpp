@@ -43,10 +43,10 @@ class VirtualClock final : public Clock {
  private:
   void AdvanceLocked();
   mutable std::mutex mu_;
-  std::condition_variable cv_;
   MonoTime now_;
   int participants_ = 0;
-  std::multimap<int64_t, int> waiting_;  // wake time -> count
+  // Wake time -> the waiter's own condition variable: an advance wakes only the threads due.
+  std::multimap<int64_t, std::condition_variable*> waiting_;
   int blocked_ = 0;
   bool stopped_ = false;
 };
