@@ -1,7 +1,11 @@
 #include "dgkit/firmware/gpio_driver.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <array>
+#include <cstring>
 
 namespace dgkit::firmware {
 namespace {
@@ -63,6 +67,21 @@ const char* GpioRoleName(GpioRole role) {
   return "other";
 }
 
+Status SetRealtimePriority(int priority) {
+  if (priority == 0) return Status::Ok();
+  if (priority < sched_get_priority_min(SCHED_FIFO) ||
+      priority > sched_get_priority_max(SCHED_FIFO)) {
+    return Status::Error("realtime priority " + std::to_string(priority) + " outside 1..99");
+  }
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); rc != 0) {
+    return Status::Error("SCHED_FIFO priority " + std::to_string(priority) + ": " +
+                         std::strerror(rc) + " (LimitRTPRIO= in the unit)");
+  }
+  return Status::Ok();
+}
+
 // ---- GpioInputDriver ----
 
 GpioInputDriverOptions GpioInputOptionsFromConfig(const GpioConfig& c, uint16_t line_id) {
@@ -102,7 +121,8 @@ nlohmann::json GpioInputDriver::Metadata() const {
           {"edge", EdgeSelectName(options_.edge)},
           {"active_low", options_.active_low},
           {"line_seqno", options_.kernel_sequence ? "kernel" : "reader"},
-          {"kernel_queue_depth", options_.kernel_queue_depth}};
+          {"kernel_queue_depth", options_.kernel_queue_depth},
+          {"realtime_priority", options_.realtime_priority}};
 }
 
 void GpioInputDriver::Run(DriverContext& ctx) {
@@ -114,6 +134,9 @@ void GpioInputDriver::Run(DriverContext& ctx) {
   bool discontinuity = false;
   NoteLimiter gap_notes, full_notes;
   const std::string& nm = options_.name;
+  if (Status st = SetRealtimePriority(options_.realtime_priority); !st.ok()) {
+    ctx.note(ctx.clock->Now(), nm + ": running without realtime priority: " + st.message());
+  }
   while (!ctx.stopping()) {
     Result<size_t> n = events_->Wait(events, options_.wait_timeout_ns);
     if (!n.ok()) {
@@ -235,7 +258,7 @@ nlohmann::json TriggerOutputDriver::Metadata() const {
           {"chip", options_.chip},         {"line_offset", options_.line_offset},
           {"line_id", options_.line_id},   {"interval_ns", options_.interval_ns},
           {"pulse_ns", options_.pulse_ns}, {"late_threshold_ns", options_.late_threshold_ns},
-          {"line_seqno", "pulse"}};
+          {"line_seqno", "pulse"},         {"realtime_priority", options_.realtime_priority}};
 }
 
 void TriggerOutputDriver::Run(DriverContext& ctx) {
@@ -245,6 +268,9 @@ void TriggerOutputDriver::Run(DriverContext& ctx) {
   NoteLimiter late_notes, skip_notes, error_notes;
   const std::string& nm = options_.name;
   bool discontinuity = false;
+  if (Status st = SetRealtimePriority(options_.realtime_priority); !st.ok()) {
+    ctx.note(clock->Now(), nm + ": running without realtime priority: " + st.message());
+  }
 
   // Sleeps until t, in pieces, so that a stop request is seen within stop_poll_ns. False when
   // asked to stop first.

@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <random>
+#include <thread>
 
 #include "dgkit/hal/sim_can.hpp"
 #include "dgkit/hal/sim_gpio.hpp"
@@ -276,6 +280,51 @@ TEST(GpioInputDriver, StopsWhenAskedOnARealTimeLineThatNeverEnds) {
   EXPECT_GE(endless.last_return.ns, kStartNs + 5 * kNsPerSecond);
   EXPECT_LE(endless.last_return.ns, kStartNs + 5 * kNsPerSecond + 100'000'000);
   EXPECT_EQ(ReadLog(dir / "run").Of(3, log::RecordType::kGpioEvent).size(), 1u);
+}
+
+TEST(GpioInputDriver, RealtimePriorityIsTakenOrTheRefusalNoted) {
+  // The thread's own view, as the driver's thread sets it.
+  std::thread probe([] {
+    const Status st = SetRealtimePriority(1);
+    int policy = -1;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    if (st.ok()) {
+      EXPECT_EQ(policy, SCHED_FIFO);
+      EXPECT_EQ(param.sched_priority, 1);
+    } else {
+      EXPECT_EQ(policy, SCHED_OTHER);
+      EXPECT_EQ(st.message().rfind("SCHED_FIFO priority 1: ", 0), 0u) << st.message();
+    }
+  });
+  probe.join();
+  EXPECT_EQ(SetRealtimePriority(100).message(), "realtime priority 100 outside 1..99");
+  EXPECT_TRUE(SetRealtimePriority(0).ok());
+
+  TempDir dir("fw_rt");
+  hal::VirtualClock clock(MonoTime{kStartNs});
+  struct Probe final : hal::EdgeEvents {
+    hal::SimGpioLine line;
+    int policy = -1;
+    explicit Probe(hal::VirtualClock* c) : line(c, Edges(3, {kStartNs + 1'000'000}), "pps") {}
+    Result<size_t> Wait(std::span<hal::EdgeEvent> out, int64_t timeout_ns) override {
+      sched_param param{};
+      pthread_getschedparam(pthread_self(), &policy, &param);
+      return line.Wait(out, timeout_ns);
+    }
+    const char* name() const override { return "probe"; }
+    bool exhausted() const override { return line.exhausted(); }
+  } probe_line(&clock);
+  GpioInputDriverOptions o = InputOptions("pps", GpioRole::kPps, 3, 3);
+  o.realtime_priority = 1;
+  GpioInputDriver drv(o, &probe_line);
+  std::atomic<bool> stop{false};
+  RunDrivers(&clock, {&drv}, dir / "run", &stop);
+  const ReadBack rb = ReadLog(dir / "run");
+  const bool refused = rb.HasNoteContaining("pps: running without realtime priority");
+  EXPECT_EQ(probe_line.policy, refused ? SCHED_OTHER : SCHED_FIFO);
+  EXPECT_EQ(rb.Of(3, log::RecordType::kGpioEvent).size(), 1u);
+  EXPECT_EQ(rb.metadata["sources"][0]["realtime_priority"], 1);
 }
 
 // ---- TriggerOutputDriver ----

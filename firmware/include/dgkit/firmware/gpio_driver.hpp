@@ -30,6 +30,10 @@ namespace dgkit::firmware {
 // "pps", "trigger", "hotshoe", "other".
 const char* GpioRoleName(GpioRole role);
 
+// Makes the calling thread SCHED_FIFO at `priority` (1..99); 0 does nothing. The error names
+// the reason (e.g. no RLIMIT_RTPRIO).
+Status SetRealtimePriority(int priority);
+
 // ---- GPIO input ----
 
 struct GpioInputDriverOptions {
@@ -51,6 +55,10 @@ struct GpioInputDriverOptions {
   size_t kernel_queue_depth = 16;
   // Longest wait for an edge before the thread checks for stop.
   int64_t wait_timeout_ns = 100'000'000;
+  // SCHED_FIFO priority of the thread (1..99; 0 = leave it as it is), so that it drains the
+  // kernel FIFO ahead of ordinary work. Needs RLIMIT_RTPRIO (the unit's LimitRTPRIO=) or root;
+  // a refusal is noted and the thread runs on unchanged.
+  int realtime_priority = 0;
 };
 
 // The options of a [[gpio]] entry; `line_id` is the id the HAL was opened with.
@@ -103,6 +111,7 @@ struct TriggerOutputDriverOptions {
   uint64_t max_pulses = 0;             // 0: until stopped
   MonoTime end{INT64_MAX};             // no pulse starts at or after this (replay)
   int64_t stop_poll_ns = 100'000'000;  // sleeps are cut into pieces this long to check stop
+  int realtime_priority = 0;           // SCHED_FIFO priority, as GpioInputDriverOptions
 };
 
 TriggerOutputDriverOptions TriggerOutputOptionsFromConfig(const TriggerOutputConfig& config,
