@@ -334,6 +334,54 @@ TEST(GnssRealData, Rnx2rtkpSolvesOurRinexAsConvbins) {
       identical, pb.size(), max_diff);
 }
 
+TEST(GnssRealData, ConvbinsRinex3FilesReadBackAsOurDecode) {
+  // Our RINEX 3 readers on files we did not write: convbin's mixed GPS + SBAS observation and
+  // navigation files.
+  REQUIRE_FILE(kConvObs);
+  const Converted ours = ConvertUbx(kUbx);
+  auto obs = ReadRinexObs(kConvObs);
+  ASSERT_TRUE(obs.ok()) << obs.message();
+  ASSERT_EQ(obs->epochs.size(), 237u);
+  int values = 0;
+  for (size_t k = 0; k < obs->epochs.size(); ++k) {
+    const ObsEpoch& a = obs->epochs[k];
+    const ObsEpoch& b = ours.data.obs.epochs[k + 5];
+    ASSERT_EQ(a.t, b.t);
+    ASSERT_EQ(a.sats.size(), b.sats.size());
+    for (size_t s = 0; s < a.sats.size(); ++s) {
+      const SignalObs& x = a.sats[s].signals[0];
+      const SignalObs& y = b.sats[s].signals[0];
+      ASSERT_EQ(a.sats[s].sat, b.sats[s].sat);
+      EXPECT_EQ(x.has_cp(), y.has_cp());
+      // convbin printed our values with %14.3f: reading gives them back to 0.5 mm / mcycle.
+      EXPECT_NEAR(x.pr_m, y.pr_m, 5.0001e-4);
+      EXPECT_NEAR(x.has_cp() ? x.cp_cycles : 0, y.has_cp() ? y.cp_cycles : 0, 5.0001e-4);
+      EXPECT_NEAR(x.doppler_hz, y.doppler_hz, 5.0001e-4);
+      EXPECT_EQ(x.cn0_dbhz, y.cn0_dbhz);
+      values += 4;
+    }
+  }
+  auto nav = ReadRinexNav(kConvNav);
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  ASSERT_EQ(nav->size(), ours.data.nav.size());  // the SBAS records skipped
+  for (const GpsEphemeris* e : ours.data.nav.All()) {
+    const GpsEphemeris* r = nav->SelectIode(e->sat, e->toe, e->iode);
+    ASSERT_NE(r, nullptr) << e->sat.ToString();
+    auto same = [](double a, double b) {
+      return std::fabs(a - b) <= 5e-12 * std::fabs(a) + 1e-300;
+    };
+    EXPECT_EQ(r->toc, e->toc);
+    EXPECT_EQ(r->t_transmit, e->t_transmit);
+    EXPECT_EQ(r->iodc, e->iodc);
+    EXPECT_TRUE(same(r->sqrt_a_sqrtm, e->sqrt_a_sqrtm) && same(r->m0_rad, e->m0_rad) &&
+                same(r->omega_dot_rps, e->omega_dot_rps) && same(r->af0_s, e->af0_s) &&
+                same(r->tgd_s, e->tgd_s))
+        << e->sat.ToString();
+  }
+  std::printf("convbin's RINEX 3.04 read back: %d observation values, %zu GPS ephemerides\n",
+              values, nav->size());
+}
+
 TEST(GnssRealData, SubframeParityChainOfTheRealSfrbData) {
   // RXM-SFRB carries no parity, but the ICD makes D29 = D30 = 0 at the end of words 2 and 10 by
   // choosing their "t" bits; computing the parity chain from word 1 (D29* = D30* = 0) over the

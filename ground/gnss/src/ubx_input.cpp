@@ -464,6 +464,11 @@ Result<GnssStreamData> ReadObservationInput(const std::string& path,
   char head[81] = {};
   const size_t n = std::fread(head, 1, 80, f);
   std::fclose(f);
+  if (std::string_view(head, n).find("CRINEX VERS") != std::string_view::npos) {
+    return Status::Error(path +
+                         ": Hatanaka-compressed RINEX is not read: expand it first "
+                         "(crx2rnx)");
+  }
   if (std::string_view(head, n).find("RINEX VERSION / TYPE") != std::string_view::npos) {
     if (kind) *kind = "rinex";
     auto obs = ReadRinexObs(path);
