@@ -49,12 +49,28 @@ std::string *DgsimRuns::a_, *DgsimRuns::b_, *DgsimRuns::c_;
 
 TEST_F(DgsimRuns, WritesTheDocumentedFiles) {
   const auto files = Files(*a_);
-  for (const char* f :
-       {"scenario.toml", "truth/trajectory.csv", "truth/antenna.csv", "truth/exposures.csv",
-        "truth/eops.csv", "truth/ba_eops.csv", "truth/points.csv", "truth/measurements.csv",
-        "truth/mounting.toml", "truth/camera.toml", "truth/imu.toml", "truth/imu_bias.csv",
-        "truth/edges.csv", "devices/imu_adis16488.csv", "devices/imu_adis16488.bin",
-        "devices/gpio_edges.csv"})
+  for (const char* f : {"scenario.toml",
+                        "truth/trajectory.csv",
+                        "truth/antenna.csv",
+                        "truth/exposures.csv",
+                        "truth/eops.csv",
+                        "truth/ba_eops.csv",
+                        "truth/points.csv",
+                        "truth/measurements.csv",
+                        "truth/mounting.toml",
+                        "truth/camera.toml",
+                        "truth/imu.toml",
+                        "truth/imu_bias.csv",
+                        "truth/edges.csv",
+                        "devices/imu_adis16488.csv",
+                        "devices/imu_adis16488.bin",
+                        "devices/gpio_edges.csv",
+                        "devices/ublox.ubx",
+                        "devices/ublox_chunks.csv",
+                        "base/base.obs",
+                        "base/base.nav",
+                        "truth/gnss_epochs.csv",
+                        "truth/gnss.toml"})
     EXPECT_TRUE(std::find(files.begin(), files.end(), f) != files.end()) << f;
   // One 56-byte imu_raw record per DR edge.
   const test::Csv dev = test::ReadCsv(*a_ + "/devices/imu_adis16488.csv");
@@ -86,12 +102,13 @@ TEST_F(DgsimRuns, SameSeedGivesByteIdenticalOutputs) {
 }
 
 TEST_F(DgsimRuns, OtherSeedGivesOtherNoiseOnTheSameTruth) {
-  for (const char* same :
-       {"truth/trajectory.csv", "truth/antenna.csv", "truth/mounting.toml", "truth/camera.toml"})
+  for (const char* same : {"truth/trajectory.csv", "truth/antenna.csv", "truth/mounting.toml",
+                           "truth/camera.toml", "base/base.nav"})
     EXPECT_TRUE(test::ReadFile(*a_ + "/" + same) == test::ReadFile(*c_ + "/" + same)) << same;
   for (const char* differ :
        {"devices/imu_adis16488.csv", "devices/imu_adis16488.bin", "devices/gpio_edges.csv",
-        "truth/exposures.csv", "truth/measurements.csv", "truth/points.csv", "truth/imu.toml"})
+        "truth/exposures.csv", "truth/measurements.csv", "truth/points.csv", "truth/imu.toml",
+        "devices/ublox.ubx", "devices/ublox_chunks.csv", "base/base.obs", "truth/gnss_epochs.csv"})
     EXPECT_FALSE(test::ReadFile(*a_ + "/" + differ) == test::ReadFile(*c_ + "/" + differ))
         << differ;
   // The true point coordinates are the same; only the survey noise differs.
@@ -153,6 +170,23 @@ TEST(DgsimBadScenario, WrongArrayLength) {
 TEST(DgsimBadScenario, MissingEphemerisFile) {
   ExpectBadScenario("ephemeris", "preset = \"smoke\"\n[gnss]\nephemeris = \"no-such-file.05n\"\n",
                     3, "gnss.ephemeris", "file not found");
+}
+TEST(DgsimBadScenario, GnssRateNotAWholeNumberOfMilliseconds) {
+  ExpectBadScenario("gnssrate", "preset = \"smoke\"\n[gnss]\nrate_hz = 3.0\n", 3, "gnss.rate_hz",
+                    "whole number of ms");
+}
+TEST(DgsimBadScenario, UnknownGnssReceiver) {
+  ExpectBadScenario("receiver", "preset = \"smoke\"\n\n[gnss]\nreceiver = \"ublox9\"\n", 4,
+                    "gnss.receiver", "unknown receiver 'ublox9'");
+}
+TEST(DgsimBadScenario, UartTooSlowForTheUbloxStream) {
+  ExpectBadScenario("uart", "preset = \"smoke\"\n[gnss]\nuart_baud = 9600\nrate_hz = 10.0\n", 3,
+                    "gnss.uart_baud", "9600 baud cannot carry the stream");
+}
+TEST(DgsimBadScenario, SerialLinkTooSlowForTheMmqg) {
+  ExpectBadScenario("mmqgbaud",
+                    "preset = \"smoke\"\n[imu]\nmodel = \"MMQ-G\"\nserial_baud = 57600\n", 4,
+                    "imu.serial_baud", "57600 baud cannot carry 200.0 frames/s of 34 bytes");
 }
 TEST(DgsimBadScenario, UnknownPreset) {
   ExpectBadScenario("preset", "\npreset = \"UAV-XYZ\"\n", 2, "preset", "unknown preset");

@@ -265,7 +265,7 @@ TEST_P(DgsimGnssOutput, EachPpsEdgeIsTheSecondItsTimTpAnnounced) {
     worst_ns = std::max(
         worst_ns, std::fabs(t_edge - static_cast<double>(tps[i].second) - tps[i].q_err_s) * 1e9);
     EXPECT_LE(std::fabs(tps[i].q_err_s), 10.5e-9);
-    // TIM-TP arrives before its pulse and at most 1.1 s before (dglogd's label age limit).
+    // TIM-TP arrives before its pulse.
     const double age = static_cast<double>(pps[i].second - tps[i].arrival_mono_ns) * 1e-9;
     min_age = std::min(min_age, age);
     max_age = std::max(max_age, age);
@@ -273,8 +273,10 @@ TEST_P(DgsimGnssOutput, EachPpsEdgeIsTheSecondItsTimTpAnnounced) {
   std::printf("PPS edge - (second + qErr): worst %.0f ns; TIM-TP age at its edge %.3f .. %.3f s\n",
               worst_ns, min_age, max_age);
   EXPECT_LT(worst_ns, 5 * 20 + 120);
-  EXPECT_GT(min_age, 0.0);
-  EXPECT_LT(max_age, 1.1);
+  // Sent in the second before its pulse: it arrives less than 1 s before the edge (dglogd uses
+  // labels up to 1.1 s old), and well before it.
+  EXPECT_GT(min_age, 0.05);
+  EXPECT_LT(max_age, 1.0);
 }
 
 TEST_P(DgsimGnssOutput, TimTm2MarksTheHotShoeEdges) {

@@ -199,7 +199,7 @@ TEST(DgsimGnssSim, Ublox6StreamFramesAndMessages) {
   for (const auto& f : frames) count[std::make_pair(int{f.cls}, int{f.id})]++;
   EXPECT_EQ(count[std::make_pair(0x02, 0x10)], 200);  // RXM-RAW, 5 Hz, 40 s
   EXPECT_EQ(count[std::make_pair(0x01, 0x07)], 40);   // NAV-PVT, 1 Hz
-  // TIM-TP: one per second, sent 0.1..1.1 s before its pulse (pulses at +1 s .. +41 s: the
+  // TIM-TP: one per second, sent in the second before its pulse (pulses at +1 s .. +41 s: the
   // last epoch, true time +40.000 s, leaves after +40 s and announces +41 s).
   EXPECT_EQ(count[std::make_pair(0x0D, 0x01)], 41);
   EXPECT_EQ(count[std::make_pair(0x0D, 0x03)],

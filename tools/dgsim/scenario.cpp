@@ -444,6 +444,12 @@ dgkit::Status ValidateScenario(const Scenario& s, const std::string& where) {
       return err("imu.serial_layout", "file not found: " + s.imu.serial_layout);
     auto layout = dgkit::serial_imu::LoadLayout(s.imu.serial_layout);
     if (!layout.ok()) return err("imu.serial_layout", layout.message());
+    const double bits_per_s = 10.0 * static_cast<double>(layout->frame_length) * s.imu.rate_hz *
+                              (1.0 + 1e-6 * s.imu.sample_clock_ppm);
+    if (bits_per_s > static_cast<double>(s.imu.serial_baud))
+      return err("imu.serial_baud", std::to_string(s.imu.serial_baud) + " baud cannot carry " +
+                                        FormatDouble(s.imu.rate_hz) + " frames/s of " +
+                                        std::to_string(layout->frame_length) + " bytes (8N1)");
   }
   if (s.gnss.enabled) {
     if (s.gnss.ephemeris.empty())

@@ -88,6 +88,27 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   LoggerClock clock(s.clock, seed);
   std::vector<GpioEdge> edges;
 
+  // Exposures first: their hot-shoe edges are the receiver's TIM-TM2 events.
+  const auto points = MakeControlPoints(s, truth, seed);
+  const auto exposures = MakeExposures(s, truth, seed);
+  const auto meas = MakeMeasurements(s, exposures, points, seed);
+  sum.exposures = static_cast<int64_t>(exposures.size());
+  sum.measurements = static_cast<int64_t>(meas.size());
+
+  // ---- GNSS: u-blox stream, base RINEX (before the long IMU part: its errors come early) ----
+  GnssRunSummary gnss_run;
+  if (s.gnss.enabled) {
+    std::vector<double> hotshoe;
+    for (const Exposure& e : exposures) hotshoe.push_back(e.t_hotshoe);
+    auto g = RunGnss(s, truth, hotshoe, clock, out_dir);
+    if (!g.ok()) return g.status();
+    gnss_run = std::move(g.value());
+    sum.gnss_epochs = gnss_run.rover_epochs;
+    sum.gnss_frames = gnss_run.frames;
+    sum.gnss_outage_epochs = gnss_run.outage_epochs;
+    sum.gnss_slips = gnss_run.slips;
+  }
+
   // ---- IMU at its own rate: truth, device stream, DR edges ----
   ImuModel imu(s.imu, seed);
   CsvWriter traj, dev, bias;
@@ -238,11 +259,6 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   }
 
   // ---- Camera ----
-  const auto points = MakeControlPoints(s, truth, seed);
-  const auto exposures = MakeExposures(s, truth, seed);
-  const auto meas = MakeMeasurements(s, exposures, points, seed);
-  sum.exposures = static_cast<int64_t>(exposures.size());
-  sum.measurements = static_cast<int64_t>(meas.size());
   {
     CsvWriter ex, eo, ba;
     DGSIM_TRY(ex.Open(tdir + "exposures.csv",
@@ -308,22 +324,12 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     DGSIM_TRY(mw.Close());
   }
 
-  // ---- GNSS: u-blox stream, base RINEX; PPS edges as announced by TIM-TP ----
+  // ---- PPS edges: the seconds TIM-TP announced (qErr in TIM-TP) + the residual jitter ----
   if (s.gnss.enabled) {
-    std::vector<double> hotshoe;
-    for (const Exposure& e : exposures) hotshoe.push_back(e.t_hotshoe);
-    auto g = RunGnss(s, truth, hotshoe, clock, out_dir);
-    if (!g.ok()) return g.status();
-    const GnssRunSummary& gs = g.value();
-    sum.gnss_epochs = gs.rover_epochs;
-    sum.gnss_frames = gs.frames;
-    sum.gnss_outage_epochs = gs.outage_epochs;
-    sum.gnss_slips = gs.slips;
-    // The pulse of each announced second: qErr (in TIM-TP) + the residual jitter.
     int64_t seq = 0;
-    for (size_t i = 0; i < gs.pps_t.size(); ++i) {
-      if (gs.pps_t[i] > truth.duration_s()) break;
-      const double te = clock.PpsEdge(gs.pps_t[i]);
+    for (size_t i = 0; i < gnss_run.pps_t.size(); ++i) {
+      if (gnss_run.pps_t[i] > truth.duration_s()) break;
+      const double te = clock.PpsEdge(gnss_run.pps_t[i]);
       edges.push_back({EdgeLine::kPps, ++seq, te, clock.StampNs(te)});
     }
   } else {

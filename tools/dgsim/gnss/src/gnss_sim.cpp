@@ -279,13 +279,14 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
       if (!st) return st;
     }
 
-    // TIM-TP: once per second, at the first epoch whose message leaves at least 100 ms before
-    // the next whole second, it announces that second's pulse (u-blox: "the timing of the next
-    // pulse"); the pulse is then generated qErr off the whole second.
+    // TIM-TP: in the second before each pulse, at the first epoch whose message leaves at least
+    // 100 ms before that pulse, it announces it (u-blox: "the timing of the next pulse"); the
+    // pulse is then generated qErr off the whole second. (The epochs' output phase, ~x.03 s at
+    // every rate, always leaves ~0.97 s.)
     if (cfg.tim_tp) {
       const GpsTime t_msg = t_emit + 1'000'000;
-      const GpsTime pulse{((t_msg.ns + 100'000'000) / kNsPerSecond + 1) * kNsPerSecond};
-      if (pulse > last_pulse) {
+      const GpsTime pulse{(t_msg.ns / kNsPerSecond + 1) * kNsPerSecond};
+      if (pulse > last_pulse && pulse - t_msg >= 100'000'000) {
         const double q = (pps_rng.Uniform() - 0.5) * cfg.pps_quantization_s;
         st = emit(next_emit(), kUbxClsTim, kUbxIdTimTp, TimTpPayload(pulse, q));
         if (!st) return st;
