@@ -109,7 +109,8 @@ class DgsimGnssOutput : public ::testing::TestWithParam<int> {
     runs_->push_back({m8 + "/out", true, 10});
   }
   static void TearDownTestSuite() {
-    for (const auto& r : *runs_) fs::remove_all(r.dir);
+    for (const auto& r : *runs_)
+      fs::remove_all(r.m8 ? fs::path(r.dir).parent_path() : fs::path(r.dir));
     delete runs_;
   }
   const SimRun& run() const { return (*runs_)[static_cast<size_t>(GetParam())]; }
