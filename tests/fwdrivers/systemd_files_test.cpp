@@ -228,7 +228,7 @@ TEST(SystemdUnit, CmakeInstallPlacesEveryFile) {
   if (cmake.empty()) GTEST_SKIP() << "cmake not on /usr/bin";
   TempDir dir("fw_install");
   const auto [rc, out] = Shell(cmake + " --install " + std::string(DGKIT_BINARY_DIR) +
-                             " --component dglogd --prefix " + dir.str());
+                               " --component dglogd --prefix " + dir.str());
   ASSERT_EQ(rc, 0) << out;
   for (const char* f : {"bin/dglogd", "lib/systemd/system/dglogd.service",
                         "lib/sysusers.d/dglogd.conf", "lib/tmpfiles.d/dglogd.conf",
