@@ -150,8 +150,9 @@ void StatusSocketServer::Serve(int client) {
     client_errors_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
+  // Counted before the client can see the end of the answer.
+  served_.fetch_add(1, std::memory_order_seq_cst);
   ::shutdown(client, SHUT_WR);
-  served_.fetch_add(1, std::memory_order_relaxed);
 }
 
 // ---- StatusReport ----

@@ -129,6 +129,9 @@ inline void RunDrivers(hal::Clock* clock, const std::vector<Driver*>& drivers,
   for (Driver* d : drivers) {
     channels.push_back(pipeline.AddChannel(d->source(), d->large_records(), d->ring_slots()));
   }
+  // Every participant is counted before the writer starts: alone, it would run virtual time
+  // ahead while the drivers' threads are being started (RunLogger does the same).
+  for (size_t i = 0; i < drivers.size() + (extra ? 1 : 0); ++i) clock->AddParticipant();
   pipeline.Start();
   std::vector<DriverContext> contexts(drivers.size());
   std::vector<std::thread> threads;
@@ -138,7 +141,6 @@ inline void RunDrivers(hal::Clock* clock, const std::vector<Driver*>& drivers,
     ctx.clock = clock;
     ctx.stop = stop;
     ctx.note = [&pipeline](MonoTime t, const std::string& text) { pipeline.Note(t, text); };
-    clock->AddParticipant();
     threads.emplace_back([&ctx, d = drivers[i], clock] {
       d->Run(ctx);
       ctx.out->Close(clock->Now());
@@ -146,7 +148,6 @@ inline void RunDrivers(hal::Clock* clock, const std::vector<Driver*>& drivers,
     });
   }
   if (extra) {
-    clock->AddParticipant();
     threads.emplace_back([&extra, clock] {
       extra();
       clock->RemoveParticipant();
