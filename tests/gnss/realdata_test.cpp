@@ -461,6 +461,58 @@ TEST(GnssRealData, SinglePointOnGeonetMatchesRnx2rtkp) {
   }
 }
 
+// RMS of the 3D differences over the epochs both solved; -1 when one epoch set differs.
+double RmsAgainstPos(const std::vector<PvtSolution>& sols, const std::vector<PosRecord>& ref,
+                     size_t* common_out) {
+  std::map<int64_t, Eigen::Vector3d> ours;
+  for (const auto& s : sols) ours[(s.t.ns + 500'000) / 1'000'000] = s.r_e_m;
+  double sum2 = 0;
+  size_t common = 0;
+  for (const PosRecord& r : ref) {
+    auto it = ours.find((r.t.ns + 500'000) / 1'000'000);
+    if (it == ours.end()) continue;
+    sum2 += (it->second - r.r_e_m).squaredNorm();
+    ++common;
+  }
+  *common_out = common;
+  return common ? std::sqrt(sum2 / static_cast<double>(common)) : -1;
+}
+
+TEST(GnssRealData, WithoutIonosphereCorrectionBothDataSetsMatchRnx2rtkp) {
+  // The same comparison with the ionosphere off, on the GEONET rover and on the u-blox 6 data
+  // (convbin's RINEX): the remaining models and the weighting of an uncorrected ionosphere.
+  REQUIRE_FILE(kConvObs);
+  if (!gnss_test::HaveTool("rnx2rtkp"))
+    GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) not installed";
+  const std::string dir = gnss_test::TestDir("rnx2rtkp_noiono");
+  gnss_test::WriteText(
+      dir + "/noiono.conf",
+      "pos1-posmode       =single\npos1-ionoopt       =off\n"
+      "pos1-tropopt       =saas\npos1-elmask        =15\nout-solformat      =xyz\n");
+  const std::pair<std::string, std::string> sets[] = {
+      {kGeonet + "/07590920.05o", kGeonet + "/07590920.05n"}, {kConvObs, kConvNav}};
+  for (const auto& [obs, nav] : sets) {
+    const std::string cmd = "rnx2rtkp -k " + dir + "/noiono.conf -o " + dir + "/r.pos " + obs +
+                            " " + nav + " 2>/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    auto ref = ReadPos(dir + "/r.pos");
+    auto o = ReadRinexObs(obs);
+    auto n = ReadRinexNav(nav);
+    ASSERT_TRUE(ref.ok() && o.ok() && n.ok());
+    SppOptions opt;
+    opt.iono = IonoModel::kOff;
+    opt.tropo_mapping = TropoMapping::kCosZenith;
+    const auto sols = SolveSinglePointAll(*o, *n, opt);
+    size_t common = 0;
+    const double rms = RmsAgainstPos(sols, *ref, &common);
+    EXPECT_EQ(sols.size(), ref->size());
+    EXPECT_EQ(common, ref->size());
+    EXPECT_LT(rms, 0.1);
+    std::printf("%s, ionosphere off: %zu epochs, 3D RMS %.4f m from rnx2rtkp\n", obs.c_str(),
+                common, rms);
+  }
+}
+
 TEST(GnssRealData, SinglePointOnTheGeonetBaseIsWithinMetresOfItsKnownPosition) {
   const std::string obs = kGeonet + "/30400920.05o", nav = kGeonet + "/30400920.05n";
   REQUIRE_FILE(obs);

@@ -309,6 +309,11 @@ SatModel ComputeSatModel(const SatAtTransmit& tx, GpsTime t_rx, const Eigen::Vec
     if (o.iono == IonoModel::kKlobuchar && nav.iono.valid) {
       m.iono_m = KlobucharDelay_m(nav.iono, t_rx, g, m.azel);
       var_model += std::pow(o.iono_error_fraction * m.iono_m, 2);
+    } else {
+      // Uncorrected: a flat error for every satellite; it dominates the budget, so the weights
+      // become nearly equal (an obliquity-scaled term would let the uncorrected, systematic
+      // delay of the high satellites drive the solution).
+      var_model += o.iono_uncorrected_sigma_m * o.iono_uncorrected_sigma_m;
     }
     if (o.tropo == TropoModel::kSaastamoinen) {
       const TropoDelay td =

@@ -124,6 +124,9 @@ struct MeasurementModelOptions {
   // Model errors added to the variance: a fraction of the Klobuchar delay, the zenith
   // troposphere error times the mapping function, the ephemeris URA.
   double iono_error_fraction = 0.5;
+  // Without an ionosphere correction (off, or no coefficients): this error (m) for every
+  // satellite (RTKLIB's value).
+  double iono_uncorrected_sigma_m = 5.0;
   double tropo_zenith_error_m = 0.1;
   bool use_ura = true;
   bool apply_tgd = true;  // L1 single-frequency users apply T_GD (IS-GPS-200 20.3.3.3.3.2)
