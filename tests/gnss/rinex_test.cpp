@@ -115,6 +115,18 @@ TEST(GnssRinex, ObservationRoundTripKeepsEveryValueFlagAndTime) {
   }
 }
 
+TEST(GnssRinex, AnEmptyObservationSetIsStillAReadableFile) {
+  // Found by the fuzzer: a file with no epochs needs SYS / # / OBS TYPES to be read back.
+  const std::string text = FormatRinexObs(ObsData{});
+  EXPECT_NE(text.find("G    1 C1C"), std::string::npos) << text;
+  auto back = ParseRinexObs(text, "empty.obs");
+  ASSERT_TRUE(back.ok()) << back.message();
+  EXPECT_TRUE(back->epochs.empty());
+  auto nav = ParseRinexNav(FormatRinexNav(NavStore{}), "empty.nav");
+  ASSERT_TRUE(nav.ok()) << nav.message();
+  EXPECT_EQ(nav->size(), 0u);
+}
+
 GpsEphemeris SampleEphemeris(int prn, int iode) {
   GpsEphemeris e;
   e.sat = {System::kGps, static_cast<uint8_t>(prn)};

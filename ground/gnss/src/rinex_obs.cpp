@@ -174,6 +174,16 @@ std::string FormatRinexObs(const ObsData& data, const RinexWriteOptions& options
     }
   }
 
+  if (types.empty()) {
+    // No observations: the header's types (from a file read), else GPS L1 code, so that the file
+    // is still valid RINEX (a reader needs SYS / # / OBS TYPES).
+    for (const auto& [sys, codes] : data.header.obs_types) {
+      for (const std::string& c : codes) {
+        if (c.size() == 3) types[sys].push_back({c[0], {c[1], c[2]}});
+      }
+    }
+    if (types.empty()) types[System::kGps].push_back({'C', {'1', 'C'}});
+  }
   const ObsHeader& h = data.header;
   std::string out;
   out.reserve(data.epochs.size() * 12 * 70 + 4096);
