@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <string>
 #include <thread>
 
@@ -19,6 +20,8 @@
 #include "dgkit/firmware/devices.hpp"
 #include "dgkit/firmware/replay.hpp"
 #include "dgkit/firmware/run.hpp"
+#include "dgkit/firmware/sd_notify.hpp"
+#include "dgkit/firmware/status_socket.hpp"
 #include "dgkit/hal/real.hpp"
 #include "dgkit/hal/sim.hpp"
 
@@ -123,12 +126,77 @@ int RunConfig(const std::string& path) {
     std::fprintf(stderr, "dglogd: %s\n", drivers.status().message().c_str());
     return kExitBadInput;
   }
+  std::error_code ec;
+  std::filesystem::create_directories(config->logger.output_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "dglogd: %s: cannot create the output directory: %s\n",
+                 config->logger.output_dir.c_str(), ec.message().c_str());
+    return kExitBadInput;
+  }
+  auto notifier = fw::SdNotifier::FromEnvironment();
+  if (!notifier.ok()) {
+    std::fprintf(stderr, "dglogd: %s\n", notifier.status().message().c_str());
+    return kExitBadInput;
+  }
   dgkit::hal::MonotonicClock clock;
   fw::LoggerRun run;
+  std::vector<std::pair<std::string, std::string>> names;  // per driver: name, record type
+  for (const auto& d : *drivers) {
+    names.emplace_back(d->name(), dgkit::log::RecordTypeName(d->record_type()));
+  }
   run.drivers = std::move(*drivers);
   run.pipeline = PipelineFromConfig(*config, config->logger.output_dir + "/" + RunDirectoryName());
   run.metadata = BaseMetadata(*config);
-  return Finish(fw::RunLogger(std::move(run), &clock, g_stop), "stopped");
+
+  // Once running: the status socket, READY=1, and the watchdog pinged while the writer loops.
+  std::unique_ptr<fw::StatusSocketServer> status_server;
+  fw::StatusReport report;
+  std::thread watchdog;
+  std::atomic<bool> watchdog_stop{false};
+  auto on_started = [&](fw::Pipeline& p, const std::vector<fw::Channel*>& channels) {
+    auto snapshot = [&p, channels, &names] {
+      std::vector<fw::SourceSnapshot> v;
+      for (size_t i = 0; i < channels.size(); ++i) {
+        v.push_back(fw::SnapshotOf(names[i].first, channels[i]->source(), names[i].second,
+                                   channels[i]->stats()));
+      }
+      return v;
+    };
+    if (!config->logger.status_socket.empty()) {
+      auto server = fw::StatusSocketServer::Start(
+          config->logger.status_socket, [&p, &clock, &report, snapshot, &config] {
+            const dgkit::MonoTime now = clock.Now();
+            const std::vector<fw::SourceSnapshot> sources = snapshot();
+            report.Sample(now, sources);
+            return report.Render(
+                now, p.status(), sources,
+                {{"config_path", config->path}, {"run_directory", p.run_directory()}});
+          });
+      if (server.ok()) {
+        status_server = std::move(*server);
+      } else {
+        // Logging matters more than the socket: say so on stderr and in the log, go on.
+        std::fprintf(stderr, "dglogd: status socket: %s\n", server.status().message().c_str());
+        p.Note(clock.Now(), "status socket: " + server.status().message());
+      }
+    }
+    (void)notifier->Ready("logging into " + p.run_directory());
+    if (const auto period = notifier->watchdog_ns()) {
+      watchdog = std::thread([&p, &clock, &notifier, &watchdog_stop, period = *period] {
+        while (!watchdog_stop.load()) {
+          // Ping only while the writer thread is alive (it updates its heartbeat every pass).
+          if (clock.Now() - p.status().heartbeat < period / 2) (void)notifier->Watchdog();
+          std::this_thread::sleep_for(std::chrono::nanoseconds(period / 4));
+        }
+      });
+    }
+  };
+  auto result = fw::RunLogger(std::move(run), &clock, g_stop, on_started);
+  (void)notifier->Stopping();
+  watchdog_stop.store(true);
+  if (watchdog.joinable()) watchdog.join();
+  status_server.reset();
+  return Finish(result, "stopped");
 }
 
 int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed) {

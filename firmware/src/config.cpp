@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dgkit/firmware/devices.hpp"
+
 namespace dgkit::firmware {
 namespace {
 
@@ -226,18 +228,22 @@ DaemonConfig Parse(const toml::table& root_table, const std::string& path) {
                                  true);
     g.source = Source(t, &sources);
     g.device = *t.String("device", true);
-    t.CheckDevice("device", g.device, check);
+    const bool usb = g.device.rfind("usb:", 0) == 0;
+    if (usb && !ParseUsbDeviceSpec(g.device)) {
+      t.Reject(gnss->get("device"), "device",
+               "'" + g.device + "' is not usb:VVVV[:PPPP|*[:SERIAL]] (hexadecimal USB ids)");
+    }
+    if (!usb) t.CheckDevice("device", g.device, check);
     g.baud = t.Int("baud", 9600, 921'600).value_or(g.baud);
     if (!IsStandardBaud(g.baud)) {
       t.Reject(gnss->get("baud"), "baud", std::to_string(g.baud) + " is not a standard baud rate");
     }
     g.rate_hz = t.Int("rate_hz", 1, 20).value_or(g.rate_hz);
     g.configure = t.Bool("configure").value_or(true);
-    const bool cdc_acm = g.device.rfind("/dev/ttyACM", 0) == 0;
-    g.port = t.Enum<GnssPort>("port",
-                              {{"uart1", GnssPort::kUart1},
-                               {"uart2", GnssPort::kUart2},
-                               {"usb", GnssPort::kUsb}})
+    const bool cdc_acm = g.device.rfind("/dev/ttyACM", 0) == 0 || usb;
+    g.port = t.Enum<GnssPort>("port", {{"uart1", GnssPort::kUart1},
+                                       {"uart2", GnssPort::kUart2},
+                                       {"usb", GnssPort::kUsb}})
                  .value_or(cdc_acm ? GnssPort::kUsb : GnssPort::kUart1);
     g.initial_baud = t.Int("initial_baud", 9600, 921'600).value_or(g.initial_baud);
     if (!IsStandardBaud(g.initial_baud)) {

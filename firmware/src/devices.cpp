@@ -1,11 +1,15 @@
 #include "dgkit/firmware/devices.hpp"
 
+#include <cctype>
 #include "dgkit/firmware/adis16488_driver.hpp"
 #include "dgkit/firmware/gpio_driver.hpp"
 #include "dgkit/firmware/ublox_driver.hpp"
+
+#include "dgkit/hal/gpiod_output.hpp"
 #include "dgkit/hal/real.hpp"
 #include "dgkit/hal/sim_gpio.hpp"
 #include "dgkit/hal/ublox_emulator.hpp"
+#include "dgkit/hal/usb_bulk.hpp"
 
 namespace dgkit::firmware {
 
@@ -34,6 +38,40 @@ std::string RoleName(GpioRole r) {
 
 }  // namespace
 
+std::optional<hal::UsbDeviceSelector> ParseUsbDeviceSpec(const std::string& spec) {
+  if (spec.rfind("usb:", 0) != 0) return std::nullopt;
+  // usb:VVVV[:PPPP[:SERIAL]], hexadecimal ids.
+  hal::UsbDeviceSelector sel;
+  std::vector<std::string> parts;
+  size_t start = 4;
+  for (;;) {
+    const size_t colon = spec.find(':', start);
+    parts.push_back(spec.substr(start, colon == std::string::npos ? colon : colon - start));
+    if (colon == std::string::npos || parts.size() == 3) {
+      if (colon != std::string::npos) parts.back() = spec.substr(start);
+      break;
+    }
+    start = colon + 1;
+  }
+  const auto hex16 = [](const std::string& t, uint16_t* v) {
+    if (t.empty() || t.size() > 4) return false;
+    for (char c : t) {
+      if (!std::isxdigit(static_cast<unsigned char>(c))) return false;
+    }
+    *v = static_cast<uint16_t>(std::stoul(t, nullptr, 16));
+    return true;
+  };
+  if (!hex16(parts[0], &sel.vendor_id)) return std::nullopt;
+  if (parts.size() > 1 && parts[1] != "*" && !hex16(parts[1], &sel.product_id)) {
+    return std::nullopt;
+  }
+  if (parts.size() > 2) {
+    if (parts[2].empty()) return std::nullopt;
+    sel.serial = parts[2];
+  }
+  return sel;
+}
+
 Result<Devices> OpenRealDevices(const DaemonConfig& config) {
   Devices d;
   if (config.imu) {
@@ -51,6 +89,37 @@ Result<Devices> OpenRealDevices(const DaemonConfig& config) {
       if (!s.ok()) return Status::Error("imu: " + s.status().message());
       d.imu_serial = Keep(&d, std::move(*s));
     }
+  }
+  if (config.gnss) {
+    const GnssConfig& g = *config.gnss;
+    if (const auto usb = ParseUsbDeviceSpec(g.device)) {
+      auto s = hal::UsbBulkStream::Open(*usb);
+      if (!s.ok()) return Status::Error("gnss: " + s.status().message());
+      d.gnss = Keep(&d, std::move(*s));
+    } else {
+      auto s = hal::TermiosStream::Open(g.device, static_cast<uint32_t>(g.initial_baud));
+      if (!s.ok()) return Status::Error("gnss: " + s.status().message());
+      d.gnss = Keep(&d, std::move(*s));
+    }
+  }
+  for (const GpioConfig& g : config.gpio) {
+    const hal::GpioLineConfig line{static_cast<uint16_t>(g.line), static_cast<unsigned>(g.line),
+                                   g.edge != EdgeSelect::kFalling, g.edge != EdgeSelect::kRising,
+                                   g.active_low};
+    auto e = hal::GpiodEdgeEvents::Open(g.chip, {&line, 1}, "dglogd-" + g.name);
+    if (!e.ok()) return Status::Error("gpio '" + g.name + "': " + e.status().message());
+    d.gpio[g.name] = Keep(&d, std::move(*e));
+  }
+  if (config.trigger_output) {
+    const TriggerOutputConfig& t = *config.trigger_output;
+    auto o = hal::GpiodOutput::Open(t.chip, static_cast<unsigned>(t.line), false, "dglogd-trigger");
+    if (!o.ok()) return Status::Error("trigger_output: " + o.status().message());
+    d.trigger_output = Keep(&d, std::move(*o));
+  }
+  if (config.can) {
+    auto c = hal::SocketCanBus::Open(config.can->interface);
+    if (!c.ok()) return Status::Error("can: " + c.status().message());
+    d.can = Keep(&d, std::move(*c));
   }
   return d;
 }
@@ -161,6 +230,19 @@ Result<std::vector<std::unique_ptr<Driver>>> BuildDrivers(const DaemonConfig& co
     if (!events) return Status::Error(config.path + ": gpio '" + g.name + "' has no device");
     drivers.push_back(std::make_unique<GpioInputDriver>(
         GpioInputOptionsFromConfig(g, static_cast<uint16_t>(g.line)), events));
+  }
+  if (config.trigger_output) {
+    if (!devices.trigger_output) {
+      return Status::Error(config.path + ": trigger_output has no device");
+    }
+    drivers.push_back(std::make_unique<TriggerOutputDriver>(
+        TriggerOutputOptionsFromConfig(*config.trigger_output,
+                                       static_cast<uint16_t>(config.trigger_output->line)),
+        devices.trigger_output));
+  }
+  if (config.can) {
+    if (!devices.can) return Status::Error(config.path + ": can has no device");
+    drivers.push_back(std::make_unique<CanDriver>(CanOptionsFromConfig(*config.can), devices.can));
   }
   return drivers;
 }

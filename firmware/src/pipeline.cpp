@@ -315,6 +315,7 @@ void Pipeline::WriterLoop() {
       if (const auto gps = time_sync_.ToGps(now)) status_.clock_offset_ns = gps->ns - now.ns;
       status_.clock_drift_ppb = time_sync_.drift_ppb();
       status_.segment_path = writer_.segment_path();
+      status_.heartbeat = now;
     }
     if (n == 0 && (stopping || AllClosed(now))) break;  // producers done, every ring empty
     if (n == 0) clock_->SleepUntil(now + options_.writer_idle_ns);

@@ -74,7 +74,8 @@ Status SdNotifier::Notify(std::string_view state) const {
   if (fd < 0) return Status::Error("sd_notify: socket: " + std::string(std::strerror(errno)));
   ssize_t n;
   do {
-    n = ::sendto(fd, state.data(), state.size(), MSG_NOSIGNAL,
+    // Never block the daemon on its supervisor: a full queue is an error, not a wait.
+    n = ::sendto(fd, state.data(), state.size(), MSG_NOSIGNAL | MSG_DONTWAIT,
                  reinterpret_cast<const sockaddr*>(&addr), len);
   } while (n < 0 && errno == EINTR);
   const int err = errno;

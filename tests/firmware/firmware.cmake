@@ -18,3 +18,7 @@ add_dependencies(firmware_replay_hil_test dglogd dgsim)
 dgkit_add_test(NAME firmware_faults_test SOURCES firmware/faults_test.cpp LIBS dgkit::common
                LABELS slow TIMEOUT 600)
 add_dependencies(firmware_faults_test dglogd dgsim)
+# dglogd --config on a pty with sd_notify, the watchdog and the status socket (runs dglogd).
+dgkit_add_test(NAME dglogd_run_test SOURCES firmware/dglogd_run_test.cpp LIBS dgkit::hal
+               LABELS integration)
+add_dependencies(dglogd_run_test dglogd)

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "dgkit/firmware/replay.hpp"
 #include "dgkit/hal/interfaces.hpp"
 #include "dgkit/hal/sim.hpp"
+#include "dgkit/hal/usb_bulk.hpp"
 
 namespace dgkit::firmware {
 
@@ -28,6 +30,10 @@ struct Devices {
   hal::CanBus* can = nullptr;
   std::vector<std::shared_ptr<void>> owned;  // keeps the objects above alive
 };
+
+// `usb:VVVV[:PPPP|*[:SERIAL]]` (hex ids): a u-blox on USB through libusb instead of a tty node
+// (gnss.device); nullopt when `spec` is not of that form.
+std::optional<hal::UsbDeviceSelector> ParseUsbDeviceSpec(const std::string& spec);
 
 // Opens every device the config names. The message names the device and the reason.
 Result<Devices> OpenRealDevices(const DaemonConfig& config);

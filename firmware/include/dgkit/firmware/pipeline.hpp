@@ -88,6 +88,7 @@ struct PipelineStatus {
   int64_t clock_offset_ns = 0;
   double clock_drift_ppb = 0;
   std::string segment_path;
+  MonoTime heartbeat;  // the clock's time at the writer loop's last pass (the watchdog's sign)
 };
 
 class Pipeline {
