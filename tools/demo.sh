@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The main job on an embedded default: installs the dependencies, builds the release preset and
-# runs what exists end to end today (issue 2/3 stage):
-#   1. dgsim simulates the short `smoke` flight (truth, device streams);
-#   2. dgkit inspects a real u-blox L1 raw capture (RTKLIB's test data in ../shared/data) and the
-#      simulated u-blox stream.
+# runs what exists end to end today (issues 2-5):
+#   1. dgsim simulates the short `smoke` flight (truth, device streams, base station);
+#   2. dglogd replays the device streams through the logger's drivers and writer on the simulated
+#      HAL (hardware in the loop) into a dgkit log; dgkit info summarizes the log;
+#   3. dgkit rinex turns the log's u-blox stream into RINEX 3.04; dgkit gnss computes a single
+#      point solution; RTKLIB's rnx2rtkp (the peer) an L1 kinematic one against the base;
+#   4. dgkit inspects a real u-blox L1 raw capture (RTKLIB's test data in ../shared/data).
 # Later issues grow this into flight -> log -> POS -> calibration -> DG. Output goes to out/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,22 +18,51 @@ out=out/demo
 rm -rf "$out"
 mkdir -p "$out"
 
-if [ -x "$bin/tools/dgsim" ]; then
-  echo "== dgsim: the smoke flight (seed 1) -> $out/sim"
-  "$bin/tools/dgsim" --preset smoke --seed 1 --out "$out/sim"
-  ls "$out/sim" "$out/sim/truth"
-  if [ -f "$out/sim/devices/ublox.ubx" ]; then
-    echo "== dgkit ubx: the simulated u-blox stream"
-    "$bin/ground/dgkit" ubx "$out/sim/devices/ublox.ubx"
-  fi
+echo "== dgsim: the smoke flight (seed 1) -> $out/sim"
+"$bin/tools/dgsim" --preset smoke --seed 1 --out "$out/sim"
+
+echo "== dglogd --replay: the payload's logger on the simulated devices -> $out/log"
+"$bin/firmware/dglogd" --replay "$out/sim" --out "$out/log"
+"$bin/ground/dgkit" info "$out/log"
+echo
+
+echo "== dgkit rinex: the log's u-blox stream -> $out/rinex"
+"$bin/ground/dgkit" rinex "$out/log" -o "$out/rinex"
+obs=$(ls "$out"/rinex/*.obs | head -n 1)
+nav=$(ls "$out"/rinex/*.nav | head -n 1)
+if "$bin/ground/dgkit" gnss --help >/dev/null 2>&1; then
+  echo "== dgkit gnss: single point solution of the rover -> $out/single.pos"
+  "$bin/ground/dgkit" gnss --mode single --rover "$obs" --nav "$nav" -o "$out/single.pos" \
+    --json "$out/single.json"
+  cat "$out/single.json"; echo
 fi
+# RTKLIB, the peer, L1 kinematic against the simulated base at its known position.
+base=$(sed -n 's/^r_e_m = \[\(.*\)\]/\1/p' "$out/sim/truth/gnss.toml" | head -n 1 | tr -d ' ')
+cat > "$out/rtk.conf" <<CONF
+pos1-posmode=kinematic
+pos1-frequency=l1
+pos1-elmask=15
+pos1-ionoopt=brdc
+pos1-tropopt=saas
+pos2-armode=fix-and-hold
+ant2-postype=xyz
+ant2-pos1=$(echo "$base" | cut -d, -f1)
+ant2-pos2=$(echo "$base" | cut -d, -f2)
+ant2-pos3=$(echo "$base" | cut -d, -f3)
+out-solformat=xyz
+CONF
+echo "== rnx2rtkp (RTKLIB): L1 kinematic against the base -> $out/rtklib-kinematic.pos"
+rnx2rtkp -k "$out/rtk.conf" -o "$out/rtklib-kinematic.pos" "$obs" "$out/sim/base/base.obs" \
+  "$out/sim/base/base.nav" 2>/dev/null
+# Columns of the xyz layout: date, time, x, y, z, Q (1 = fixed), ...
+awk '!/^%/ {n++; if ($6 == 1) f++} END {printf "epochs %d, fixed %d (%.1f %%)\n", n, f, 100*f/n}' \
+  "$out/rtklib-kinematic.pos"
 
 data="${DGKIT_DATA_DIR:-../shared/data}"
 capture="$data/gnss/rtklib-ubx/ubx_20080526.ubx"
 if [ -f "$capture" ]; then
   echo "== dgkit ubx: a real u-blox capture ($capture)"
   "$bin/ground/dgkit" ubx "$capture"
-  "$bin/ground/dgkit" ubx "$capture" --dump | head -n 3
 else
   echo "(no real capture at $capture: set DGKIT_DATA_DIR to the shared data folder)"
 fi
