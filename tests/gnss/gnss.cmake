@@ -27,3 +27,8 @@ if(DGKIT_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND TARGET dgkit_gnss)
                                            -fno-sanitize-recover=all)
   target_link_options(gnss_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()
+
+# Issue 5 part 2 (RTK): LAMBDA integer least squares.
+if(TARGET dgkit_gnss)
+  dgkit_add_test(NAME gnss_lambda_test SOURCES gnss/lambda_test.cpp LIBS dgkit::gnss LABELS unit)
+endif()

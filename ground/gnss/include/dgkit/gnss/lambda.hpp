@@ -1,0 +1,61 @@
+// Integer least squares by the LAMBDA method (docs/gnss.md, "Ambiguity resolution"):
+// Teunissen (1995) "The least-squares ambiguity decorrelation adjustment", J. Geodesy 70;
+// de Jonge & Tiberius (1996) "The LAMBDA method for integer ambiguity estimation: implementation
+// aspects", LGR series 12, TU Delft. Steps: Q = L^T D L, decorrelation by integer Gauss
+// transformations and permutations (Z^T Q Z), a depth-first search of the shrinking ellipsoid for
+// the best and second-best integer vectors, back-transformation. On top: the ratio test and
+// partial ambiguity fixing.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dgkit/common/error.hpp"
+
+namespace dgkit::gnss {
+
+// Q = L^T diag(D) L with L unit lower triangular (the factorisation LAMBDA decorrelates).
+// Error when Q is not positive definite.
+Status LtdlDecompose(const Eigen::MatrixXd& q, Eigen::MatrixXd* l, Eigen::VectorXd* d);
+
+// The decorrelating transformation: Z unimodular (integer, |det| = 1), Z^T Q Z = L^T D L with
+// |L_ij| <= 1/2 below the diagonal and D ordered as the reduction leaves it.
+struct LambdaReduction {
+  Eigen::MatrixXd z;  // integer-valued
+  Eigen::MatrixXd l;
+  Eigen::VectorXd d;
+};
+Result<LambdaReduction> LambdaReduce(const Eigen::MatrixXd& q);
+
+struct IlsResult {
+  // Candidates best first (columns), each an integer vector in the original ambiguity space.
+  Eigen::MatrixXd candidates;
+  // Their squared distances (a - a_int)^T Q^-1 (a - a_int), ascending.
+  Eigen::VectorXd sq_norms;
+  double ratio() const {  // second best / best; 0 with fewer than 2 candidates
+    return sq_norms.size() >= 2 && sq_norms[0] > 0 ? sq_norms[1] / sq_norms[0]
+                                                   : (sq_norms.size() >= 2 ? 1e9 : 0.0);
+  }
+};
+// The `m` integer vectors closest to `a` in the metric of Q^-1 (m >= 1).
+Result<IlsResult> LambdaSearch(const Eigen::VectorXd& a, const Eigen::MatrixXd& q, int m = 2);
+
+struct PartialFixOptions {
+  double min_ratio = 3.0;
+  int min_ambiguities = 4;  // fewer fixed than this: no fix
+  double max_ratio_cap = 999.9;
+};
+struct PartialFixResult {
+  bool fixed = false;
+  std::vector<int> indices;  // the fixed subset, indices into a (ascending)
+  Eigen::VectorXd values;    // their integers, in the order of `indices`
+  double ratio = 0;          // of the subset accepted, or of the full set when none
+  int dropped = 0;
+};
+// Ratio test with partial fixing: the full set first; while the ratio fails, drop the
+// ambiguity with the largest variance, as long as at least min_ambiguities remain.
+Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,
+                                    const PartialFixOptions& options = {});
+
+}  // namespace dgkit::gnss

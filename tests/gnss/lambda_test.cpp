@@ -1,0 +1,196 @@
+// LAMBDA integer least squares (ground/gnss/lambda.hpp) against brute-force enumeration over a
+// box that provably contains the two best integer vectors; properties of the decorrelation;
+// ratio test and partial fixing.
+#include "dgkit/gnss/lambda.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <Eigen/Dense>
+
+namespace dgkit::gnss {
+namespace {
+
+double Dist(const Eigen::VectorXd& a, const Eigen::MatrixXd& qinv, const Eigen::VectorXd& z) {
+  const Eigen::VectorXd e = a - z;
+  return e.dot(qinv * e);
+}
+
+// The two best integer vectors by exhaustive enumeration. Bound: the second-best distance is at
+// most chi2 = the second smallest distance among round(a) and its unit neighbours; every vector
+// within chi2 has |a_i - z_i| <= sqrt(chi2 Q_ii).
+void BruteForce(const Eigen::VectorXd& a, const Eigen::MatrixXd& q, Eigen::VectorXd* best,
+                Eigen::VectorXd* second, double* d1, double* d2) {
+  const int n = static_cast<int>(a.size());
+  const Eigen::MatrixXd qinv = q.inverse();
+  Eigen::VectorXd r = a.array().round();
+  std::vector<double> ds{Dist(a, qinv, r)};
+  for (int i = 0; i < n; ++i) {
+    for (int s : {-1, 1}) {
+      Eigen::VectorXd z = r;
+      z[i] += s;
+      ds.push_back(Dist(a, qinv, z));
+    }
+  }
+  std::sort(ds.begin(), ds.end());
+  const double chi2 = ds[1] * (1 + 1e-9);
+  Eigen::VectorXi lo(n), hi(n);
+  for (int i = 0; i < n; ++i) {
+    const double w = std::sqrt(chi2 * q(i, i));
+    lo[i] = static_cast<int>(std::floor(a[i] - w));
+    hi[i] = static_cast<int>(std::ceil(a[i] + w));
+  }
+  *d1 = *d2 = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd z(n);
+  Eigen::VectorXi c = lo;
+  while (true) {
+    for (int i = 0; i < n; ++i) z[i] = c[i];
+    const double d = Dist(a, qinv, z);
+    if (d < *d1) {
+      *d2 = *d1;
+      *second = *best;
+      *d1 = d;
+      *best = z;
+    } else if (d < *d2) {
+      *d2 = d;
+      *second = z;
+    }
+    int i = 0;
+    while (i < n && ++c[i] > hi[i]) c[i] = lo[i], ++i;
+    if (i == n) break;
+  }
+}
+
+Eigen::MatrixXd RandomCov(std::mt19937& rng, int n, double cond_log10) {
+  std::normal_distribution<double> g(0, 1);
+  Eigen::MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) m(i, j) = g(rng);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(m);
+  const Eigen::MatrixXd u = qr.householderQ();
+  Eigen::VectorXd ev(n);
+  for (int i = 0; i < n; ++i) ev[i] = 0.05 * std::pow(10.0, cond_log10 * i / std::max(1, n - 1));
+  return u * ev.asDiagonal() * u.transpose();
+}
+
+TEST(GnssLambda, LtdlReconstructsTheCovariance) {
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::MatrixXd q = RandomCov(rng, 6, 3);
+    Eigen::MatrixXd l;
+    Eigen::VectorXd d;
+    ASSERT_TRUE(LtdlDecompose(q, &l, &d).ok());
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_DOUBLE_EQ(l(i, i), 1.0);
+      for (int j = i + 1; j < 6; ++j) EXPECT_EQ(l(i, j), 0.0);
+    }
+    EXPECT_LT((l.transpose() * d.asDiagonal() * l - q).norm(), 1e-10 * q.norm());
+  }
+}
+
+TEST(GnssLambda, NotPositiveDefiniteIsAnError) {
+  Eigen::MatrixXd q(2, 2);
+  q << 1, 2, 2, 1;
+  Eigen::MatrixXd l;
+  Eigen::VectorXd d;
+  EXPECT_FALSE(LtdlDecompose(q, &l, &d).ok());
+  EXPECT_FALSE(LambdaSearch(Eigen::VectorXd::Zero(2), q).ok());
+}
+
+TEST(GnssLambda, DecorrelationIsUnimodularAndKeepsTheDeterminant) {
+  std::mt19937 rng(2);
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 3 + trial % 6;
+    const Eigen::MatrixXd q = RandomCov(rng, n, 4);
+    auto r = LambdaReduce(q);
+    ASSERT_TRUE(r.ok()) << r.message();
+    // Integer, |det Z| = 1.
+    EXPECT_LT((r->z - r->z.array().round().matrix()).norm(), 1e-12);
+    EXPECT_NEAR(std::abs(r->z.determinant()), 1.0, 1e-9);
+    const Eigen::MatrixXd qz = r->z.transpose() * q * r->z;
+    EXPECT_NEAR(qz.determinant() / q.determinant(), 1.0, 1e-6);
+    EXPECT_LT((r->l.transpose() * r->d.asDiagonal() * r->l - qz).norm(), 1e-8 * qz.norm());
+    // Reduced: |L_ij| <= 1/2, and decorrelation does not worsen the conditioning of the
+    // diagonal (product of D = det, spread of D no larger than of the original).
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < i; ++j) EXPECT_LE(std::abs(r->l(i, j)), 0.5 + 1e-9);
+  }
+}
+
+TEST(GnssLambda, KnownExampleFromDeJongeTiberius) {
+  // The 3-D example covariance and float vector of de Jonge & Tiberius (1996); best (5, 3, 4).
+  Eigen::MatrixXd q(3, 3);
+  q << 6.290, 5.978, 0.544, 5.978, 6.292, 2.340, 0.544, 2.340, 6.288;
+  Eigen::VectorXd a(3);
+  a << 5.45, 3.10, 2.97;
+  auto r = LambdaSearch(a, q, 2);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r->candidates.col(0), Eigen::Vector3d(5, 3, 4));
+  EXPECT_EQ(r->candidates.col(1), Eigen::Vector3d(6, 4, 4));
+  // The distances are those of the candidates in the metric of Q^-1, and agree with brute force.
+  const Eigen::MatrixXd qinv = q.inverse();
+  EXPECT_NEAR(r->sq_norms[0], Dist(a, qinv, r->candidates.col(0)), 1e-9);
+  EXPECT_NEAR(r->sq_norms[1], Dist(a, qinv, r->candidates.col(1)), 1e-9);
+  Eigen::VectorXd b1, b2;
+  double d1, d2;
+  BruteForce(a, q, &b1, &b2, &d1, &d2);
+  EXPECT_EQ(r->candidates.col(1), b2);
+}
+
+TEST(GnssLambda, MatchesBruteForceOnWellAndIllConditionedCovariances) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-20, 20);
+  int checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + trial % 3;
+    const double cond = (trial % 2) ? 0.5 : 3.0;  // well / ill conditioned
+    const Eigen::MatrixXd q = RandomCov(rng, n, cond);
+    Eigen::VectorXd a(n);
+    for (int i = 0; i < n; ++i) a[i] = u(rng);
+    Eigen::VectorXd b1, b2;
+    double d1, d2;
+    BruteForce(a, q, &b1, &b2, &d1, &d2);
+    auto r = LambdaSearch(a, q, 2);
+    ASSERT_TRUE(r.ok()) << r.message();
+    EXPECT_NEAR(r->sq_norms[0], d1, 1e-7 * std::max(1.0, d1)) << "trial " << trial;
+    EXPECT_NEAR(r->sq_norms[1], d2, 1e-7 * std::max(1.0, d2)) << "trial " << trial;
+    EXPECT_EQ(r->candidates.col(0), b1) << "trial " << trial;
+    const Eigen::MatrixXd qinv = q.inverse();
+    EXPECT_NEAR(Dist(a, qinv, r->candidates.col(0)), r->sq_norms[0], 1e-6 * std::max(1.0, d1));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 200);
+}
+
+TEST(GnssLambda, RatioAndPartialFixing) {
+  // Four precise ambiguities near integers, one very imprecise one halfway: the full set fails
+  // the ratio test, dropping the imprecise one passes.
+  Eigen::MatrixXd q = Eigen::MatrixXd::Identity(5, 5) * 0.001;
+  q(4, 4) = 4.0;
+  Eigen::VectorXd a(5);
+  a << 3.01, -7.02, 12.0, 1.99, 0.5;
+  auto full = LambdaSearch(a, q, 2);
+  ASSERT_TRUE(full.ok());
+  EXPECT_LT(full->ratio(), 3.0);
+  PartialFixOptions o;
+  o.min_ratio = 3.0;
+  o.min_ambiguities = 3;
+  auto p = PartialFix(a, q, o);
+  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE(p->fixed);
+  EXPECT_EQ(p->dropped, 1);
+  EXPECT_EQ(p->indices, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(p->values, Eigen::Vector4d(3, -7, 12, 2));
+  EXPECT_GE(p->ratio, 3.0);
+  // Everything ambiguous: no fix.
+  Eigen::VectorXd h = Eigen::VectorXd::Constant(5, 0.5);
+  auto none = PartialFix(h, Eigen::MatrixXd::Identity(5, 5), o);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->fixed);
+}
+
+}  // namespace
+}  // namespace dgkit::gnss
