@@ -11,7 +11,8 @@ add_library(dgkit_gnss STATIC
   ${DGKIT_GNSS_DIR}/src/models.cpp
   ${DGKIT_GNSS_DIR}/src/spp.cpp
   ${DGKIT_GNSS_DIR}/src/solution_io.cpp
-  ${DGKIT_GNSS_DIR}/src/lambda.cpp)
+  ${DGKIT_GNSS_DIR}/src/lambda.cpp
+  ${DGKIT_GNSS_DIR}/src/rtk.cpp)
 add_library(dgkit::gnss ALIAS dgkit_gnss)
 target_include_directories(dgkit_gnss PUBLIC ${DGKIT_GNSS_DIR}/include)
 target_link_libraries(dgkit_gnss PUBLIC dgkit::common Eigen3::Eigen)

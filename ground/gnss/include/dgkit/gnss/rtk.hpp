@@ -1,0 +1,70 @@
+// Code DGPS and single-frequency (GPS L1) carrier-phase RTK of a rover against a base of known
+// position (docs/gnss.md, "Differential positioning and RTK"): double differences of code and
+// carrier against the highest satellite, an extended Kalman filter of the rover position and one
+// single-difference (rover - base) L1 ambiguity per satellite, cycle-slip detection (LLI flags,
+// Doppler vs phase, innovation jumps, outages), LAMBDA with the ratio test and partial fixing,
+// fix-and-hold, static and instantaneous (single-epoch) modes.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dgkit/common/error.hpp"
+#include "dgkit/gnss/models.hpp"
+#include "dgkit/gnss/nav_store.hpp"
+#include "dgkit/gnss/obs.hpp"
+#include "dgkit/gnss/spp.hpp"
+
+namespace dgkit::gnss {
+
+enum class RtkMode { kDgps, kKinematic, kStatic };
+
+struct RtkOptions {
+  RtkMode mode = RtkMode::kKinematic;
+  double elevation_mask_rad = 0.2617993877991494;  // 15 deg, at the rover
+  bool instantaneous = false;   // no memory of ambiguities: every epoch resolved on its own
+  bool fix_and_hold = true;     // feed a fix back into the filter as DD ambiguity constraints
+  double min_ratio = 3.0;       // ratio test threshold
+  bool partial_fix = true;      // drop the least precise ambiguities until the ratio passes
+  int min_fix_ambiguities = 4;  // fewer DD ambiguities: no fix
+  // Zero-difference noise, sigma^2 = a^2 + b^2 / sin^2(el), per receiver (RTKLIB's defaults).
+  double phase_sigma_a_m = 0.003;
+  double phase_sigma_b_m = 0.003;
+  double code_phase_ratio = 100.0;  // code sigma / phase sigma
+  double position_sigma_m = 30.0;   // kinematic: the position restarts from single point each epoch
+  double amb_init_sigma_cycles = 30.0;
+  double amb_process_sigma_cycles = 1e-4;  // per epoch
+  double hold_sigma_cycles = 0.01;         // fix-and-hold constraint
+  double base_time_tolerance_s = 30.0;     // nearest base epoch within this (no interpolation)
+  int max_outage_epochs = 5;               // a satellite absent longer restarts its ambiguity
+  double doppler_slip_cycles = 2.0;       // |delta phase - mean Doppler * dt| (common part removed)
+  double innovation_gate_sigma = 6.0;     // phase innovation jump test (normalised)
+  double max_fixed_residual_sigma = 4.0;  // a fix whose DD phase residual exceeds this is refused
+  SppOptions spp;                         // for the rover's single point solution
+};
+
+struct RtkRunStats {
+  uint64_t epochs = 0;
+  uint64_t solutions = 0;
+  uint64_t fixed = 0, float_ = 0, dgps = 0, single = 0;
+  uint64_t no_base = 0;  // rover epochs without a base epoch within the tolerance
+  uint64_t slips_lli = 0, slips_doppler = 0, slips_jump = 0, slips_outage = 0;
+  uint64_t fixes_refused = 0;  // ratio passed but the fixed residuals did not
+  double ratio_sum = 0;        // of the epochs with a ratio
+  uint64_t ratio_count = 0;
+};
+
+// Index of the base epoch nearest to time tag t within tol_s (ties: the earlier), or nullopt.
+// `base` must be sorted by time.
+std::optional<size_t> NearestBaseEpoch(const std::vector<ObsEpoch>& base, GpsTime t, double tol_s);
+
+// Every rover epoch; quality kFix, kFloat, kDgps, or kSingle (no base). Epochs without even a
+// single point solution are left out.
+std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
+                                     const Eigen::Vector3d& base_r_e_m, const NavStore& nav,
+                                     const RtkOptions& options, RtkRunStats* stats = nullptr);
+
+}  // namespace dgkit::gnss
