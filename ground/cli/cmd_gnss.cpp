@@ -1,4 +1,5 @@
-// `dgkit gnss --mode single --rover OBS|UBX|LOG_DIR --nav NAV... [--elmask DEG] -o OUT.pos
+// `dgkit gnss --mode single|dgps|kinematic|static --rover OBS|UBX|LOG_DIR [--base OBS
+// --base-pos X,Y,Z] --nav NAV... [--elmask DEG] [--instantaneous] [--freq l1] -o OUT.pos
 // [--json FILE]`: GNSS positioning into RTKLIB's .pos layout (docs/gnss.md, docs/cli.md).
 // Exit 0 ok, 1 bad input, 2 usage.
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "cli/commands.hpp"
 #include "dgkit/gnss/rinex.hpp"
+#include "dgkit/gnss/rtk.hpp"
 #include "dgkit/gnss/solution_io.hpp"
 #include "dgkit/gnss/spp.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
@@ -34,13 +36,41 @@ struct GnssArgs {
   bool no_raim = false;
   std::string time_format = "cal";
   int source = -1;
+  // Differential modes (dgps, kinematic, static).
+  std::string base;
+  std::string base_pos;
+  bool instantaneous = false;
+  std::string freq = "l1";
+  double ratio = 3.0;
+  bool no_hold = false;
+  bool no_partial = false;
 };
 
+// "X,Y,Z" in metres.
+bool ParseXyz(const std::string& text, Eigen::Vector3d* out) {
+  double v[3];
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &tail) != 3) return false;
+  *out = Eigen::Vector3d(v[0], v[1], v[2]);
+  return out->norm() > 6.0e6 && out->norm() < 7.0e6;
+}
+
 int RunGnss(const GnssArgs& a) {
-  if (a.mode != "single") {
-    std::fprintf(stderr, "dgkit gnss: --mode %s is not available yet (this version: single)\n",
-                 a.mode.c_str());
-    return kExitUsage;
+  const bool differential = a.mode != "single";
+  Eigen::Vector3d base_r = Eigen::Vector3d::Zero();
+  if (differential) {
+    if (a.base.empty() || a.base_pos.empty()) {
+      std::fprintf(stderr, "dgkit gnss: --mode %s needs --base OBS and --base-pos X,Y,Z\n",
+                   a.mode.c_str());
+      return kExitUsage;
+    }
+    if (!ParseXyz(a.base_pos, &base_r)) {
+      std::fprintf(stderr,
+                   "dgkit gnss: --base-pos '%s': expected X,Y,Z (ECEF metres, near the Earth's "
+                   "surface)\n",
+                   a.base_pos.c_str());
+      return kExitUsage;
+    }
   }
   gnss::UbxDecodeOptions uopt;
   uopt.log_source = a.source;
@@ -85,10 +115,39 @@ int RunGnss(const GnssArgs& a) {
                  "is not corrected\n");
   }
   gnss::SppRunStats stats;
-  const std::vector<gnss::PvtSolution> sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats);
+  gnss::RtkRunStats rtk_stats;
+  std::vector<gnss::PvtSolution> sols;
+  gnss::RtkOptions ro;
+  if (!differential) {
+    sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats);
+  } else {
+    auto base = gnss::ReadObservationInput(a.base, uopt, nullptr);
+    if (!base.ok()) {
+      std::fprintf(stderr, "dgkit gnss: %s\n", base.message().c_str());
+      return kExitBadInput;
+    }
+    for (const std::string& p : base->problems) std::fprintf(stderr, "dgkit gnss: %s\n", p.c_str());
+    if (base->obs.epochs.empty()) {
+      std::fprintf(stderr, "dgkit gnss: %s: no observation epochs\n", a.base.c_str());
+      return kExitBadInput;
+    }
+    nav.Merge(base->nav);
+    ro.mode = a.mode == "dgps"     ? gnss::RtkMode::kDgps
+              : a.mode == "static" ? gnss::RtkMode::kStatic
+                                   : gnss::RtkMode::kKinematic;
+    ro.elevation_mask_rad = o.elevation_mask_rad;
+    ro.instantaneous = a.instantaneous;
+    ro.min_ratio = a.ratio;
+    ro.fix_and_hold = !a.no_hold;
+    ro.partial_fix = !a.no_partial;
+    ro.spp = o;
+    sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
+    stats.epochs = rtk_stats.epochs;
+  }
   gnss::PosWriteOptions w;
   w.program = std::string("dgkit ver.") + DGKIT_VERSION;
   w.input_files.push_back(a.rover);
+  if (differential) w.input_files.push_back(a.base);
   for (const std::string& n : a.nav) w.input_files.push_back(n);
   w.time_format =
       a.time_format == "tow" ? gnss::PosTimeFormat::kWeekTow : gnss::PosTimeFormat::kCalendar;
@@ -96,8 +155,17 @@ int RunGnss(const GnssArgs& a) {
     std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
     return kExitBadInput;
   }
-  std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(), sols.size(),
-              static_cast<unsigned long long>(stats.epochs));
+  if (!differential) {
+    std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(), sols.size(),
+                static_cast<unsigned long long>(stats.epochs));
+  } else {
+    std::printf("%s: %llu epochs: %llu fixed, %llu float, %llu dgps, %llu single (%s)\n",
+                a.out.c_str(), static_cast<unsigned long long>(rtk_stats.epochs),
+                static_cast<unsigned long long>(rtk_stats.fixed),
+                static_cast<unsigned long long>(rtk_stats.float_),
+                static_cast<unsigned long long>(rtk_stats.dgps),
+                static_cast<unsigned long long>(rtk_stats.single), a.mode.c_str());
+  }
   if (!a.json_path.empty()) {
     nlohmann::json j = gnss::SolutionSummaryJson(sols, stats.epochs);
     j["mode"] = a.mode;
@@ -111,6 +179,33 @@ int RunGnss(const GnssArgs& a) {
                         {"not_converged", stats.not_converged},
                         {"chi2_rejected", stats.chi2_rejected},
                         {"gdop_rejected", stats.gdop_rejected}};
+    if (differential) {
+      j["base"] = a.base;
+      j["base_pos"] = {base_r.x(), base_r.y(), base_r.z()};
+      j["options"]["instantaneous"] = a.instantaneous;
+      j["options"]["freq"] = a.freq;
+      j["options"]["min_ratio"] = a.ratio;
+      j["options"]["fix_and_hold"] = ro.fix_and_hold;
+      j["options"]["partial_fix"] = ro.partial_fix;
+      j["rtk"] = {
+          {"epochs", rtk_stats.epochs},
+          {"fixed", rtk_stats.fixed},
+          {"float", rtk_stats.float_},
+          {"dgps", rtk_stats.dgps},
+          {"single", rtk_stats.single},
+          {"no_base_epoch", rtk_stats.no_base},
+          {"slips_lli", rtk_stats.slips_lli},
+          {"slips_doppler", rtk_stats.slips_doppler},
+          {"slips_jump", rtk_stats.slips_jump},
+          {"slips_outage", rtk_stats.slips_outage},
+          {"fixes_refused", rtk_stats.fixes_refused},
+          {"fix_rate", rtk_stats.epochs ? static_cast<double>(rtk_stats.fixed) /
+                                              static_cast<double>(rtk_stats.epochs)
+                                        : 0.0},
+          {"mean_ratio", rtk_stats.ratio_count
+                             ? rtk_stats.ratio_sum / static_cast<double>(rtk_stats.ratio_count)
+                             : 0.0}};
+    }
     j["raim_exclusions"] = stats.raim_exclusions;
     j["satellite_epochs_without_ephemeris"] = stats.no_ephemeris;
     j["satellite_epochs_unhealthy"] = stats.unhealthy;
@@ -131,7 +226,7 @@ int RunGnss(const GnssArgs& a) {
 void AddGnssCommand(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<GnssArgs>();
   CLI::App* cmd = app.add_subcommand("gnss", "GNSS positioning into an RTKLIB-layout .pos file");
-  cmd->add_option("--mode", a->mode, "positioning mode (this version: single)")
+  cmd->add_option("--mode", a->mode, "positioning mode: single, dgps, kinematic or static")
       ->check(CLI::IsMember({"single", "dgps", "kinematic", "static"}));
   cmd->add_option("--rover", a->rover,
                   "rover: RINEX observation file, UBX capture or log directory")
@@ -153,6 +248,16 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--time-format", a->time_format,
                   "time column: cal (yyyy/mm/dd) or tow (week tow)")
       ->check(CLI::IsMember({"cal", "tow"}));
+  cmd->add_option("--base", a->base, "base: RINEX observation file, UBX capture or log directory");
+  cmd->add_option("--base-pos", a->base_pos, "base antenna position X,Y,Z (ECEF, m)");
+  cmd->add_flag("--instantaneous", a->instantaneous,
+                "single-epoch ambiguity resolution (no ambiguity memory)");
+  cmd->add_option("--freq", a->freq, "frequencies (this version: l1)")
+      ->check(CLI::IsMember({"l1"}));
+  cmd->add_option("--ratio", a->ratio, "ambiguity ratio test threshold (default 3)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_flag("--no-hold", a->no_hold, "no fix-and-hold");
+  cmd->add_flag("--no-partial", a->no_partial, "no partial ambiguity fixing");
   cmd->add_option("--source", a->source, "log rover: the gnss_raw source id (default: first met)");
   cmd->callback([a, exit_code]() { *exit_code = RunGnss(*a); });
 }
