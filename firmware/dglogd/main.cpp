@@ -2,11 +2,13 @@
 //   dglogd --config FILE                                   log from the real devices
 //   dglogd --replay DGSIM_DIR|LOG_DIR --out LOG_DIR [--speed max|N]   simulated HAL
 //   dglogd --check-config FILE                             validate, touch no device
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -36,7 +38,7 @@ constexpr int kExitUsage = 2;
 void Usage(FILE* to) {
   std::fputs(
       "usage: dglogd --config FILE          log from the devices the configuration names\n"
-      "       dglogd --replay DIR --out LOG_DIR [--speed max|N]\n"
+      "       dglogd --replay DIR --out LOG_DIR [--speed max|N [--progress FILE]]\n"
       "                                     replay a dgsim output or a log on the simulated HAL\n"
       "       dglogd --check-config FILE    validate a configuration without touching devices\n"
       "       dglogd --version\n",
@@ -199,7 +201,8 @@ int RunConfig(const std::string& path) {
   return Finish(result, "stopped");
 }
 
-int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed) {
+int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed,
+              const std::string& progress_path) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto input = fw::LoadReplayInput(in_dir);
   if (!input.ok()) {
@@ -235,6 +238,16 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   run.metadata = BaseMetadata(config);
   run.metadata["replay"] = {{"from", in_dir}, {"origin", input->origin}};
 
+  // --progress FILE (paced only): the virtual time, 8 bytes little-endian ns, for fault tests.
+  int progress_fd = -1;
+  if (!progress_path.empty()) {
+    progress_fd = ::open(progress_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (progress_fd < 0) {
+      std::fprintf(stderr, "dglogd: %s: cannot create: %s\n", progress_path.c_str(),
+                   std::strerror(errno));
+      return kExitBadInput;
+    }
+  }
   // --speed N: a participant that holds virtual time to N x the wall clock.
   std::thread pacer;
   std::atomic<bool> paced_done{false};
@@ -245,6 +258,9 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
       for (dgkit::MonoTime t = start; t <= end && !g_stop.load() && !paced_done.load();
            t = t + 10'000'000) {
         clock.SleepUntil(t);
+        // Virtual time is t until this thread sleeps on the clock again: it lies in
+        // [progress, progress + 10 ms] whenever the process is looked at (fault tests).
+        if (progress_fd >= 0) (void)::pwrite(progress_fd, &t.ns, sizeof t.ns, 0);
         const auto due = w0 + std::chrono::nanoseconds(
                                   static_cast<int64_t>(static_cast<double>((t - start)) / speed));
         std::this_thread::sleep_until(due);
@@ -255,6 +271,7 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   auto result = fw::RunLogger(std::move(run), &clock, g_stop);
   paced_done.store(true);
   if (pacer.joinable()) pacer.join();
+  if (progress_fd >= 0) ::close(progress_fd);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double span_s = static_cast<double>(end - start) * 1e-9;
@@ -291,7 +308,7 @@ int main(int argc, char** argv) {
   }
   if (args.size() == 2 && args[0] == "--config") return RunConfig(args[1]);
   if (!args.empty() && args[0] == "--replay") {
-    std::string in, out;
+    std::string in, out, progress;
     double speed = 0;  // max
     bool ok = args.size() >= 2;
     if (ok) in = args[1];
@@ -300,6 +317,8 @@ int main(int argc, char** argv) {
         ok = false;
       } else if (args[i] == "--out") {
         out = args[i + 1];
+      } else if (args[i] == "--progress") {
+        progress = args[i + 1];
       } else if (args[i] == "--speed") {
         if (args[i + 1] != "max") {
           char* endp = nullptr;
@@ -314,7 +333,9 @@ int main(int argc, char** argv) {
         ok = false;
       }
     }
-    if (ok && !out.empty()) return RunReplay(in, out, speed);
+    if (ok && !out.empty() && (progress.empty() || speed > 0)) {
+      return RunReplay(in, out, speed, progress);
+    }
     std::fputs("dglogd: --replay needs DIR and --out LOG_DIR\n", stderr);
     Usage(stderr);
     return kExitUsage;

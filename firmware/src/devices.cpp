@@ -3,6 +3,7 @@
 #include <cctype>
 #include "dgkit/firmware/adis16488_driver.hpp"
 #include "dgkit/firmware/gpio_driver.hpp"
+#include "dgkit/firmware/serial_imu_driver.hpp"
 #include "dgkit/firmware/ublox_driver.hpp"
 
 #include "dgkit/hal/gpiod_output.hpp"
@@ -131,6 +132,15 @@ DaemonConfig ReplayConfig(const ReplayInput& input, const std::string& out_dir) 
   c.logger.host = "replay";
   c.logger.check_devices = false;
   c.logger.status_socket = "";
+  if (input.has_serial_imu) {
+    ImuConfig imu;
+    imu.model = ImuModel::kSerial;
+    imu.source = 1;
+    imu.serial_device = "serial-imu-sim";
+    imu.serial_baud = input.serial_imu_baud;
+    imu.layout = input.serial_imu_layout;
+    c.imu = imu;
+  }
   if (input.has_imu) {
     ImuConfig imu;
     imu.model = ImuModel::kAdis16488;
@@ -170,7 +180,13 @@ DaemonConfig ReplayConfig(const ReplayInput& input, const std::string& out_dir) 
 Result<Devices> MakeReplayDevices(ReplayInput& input, hal::VirtualClock* clock,
                                   const DaemonConfig& config) {
   Devices d;
-  if (config.imu) {
+  if (config.imu && config.imu->model == ImuModel::kSerial) {
+    if (!input.has_serial_imu) {
+      return Status::Error(input.path + ": the replay input has no serial IMU stream");
+    }
+    d.imu_serial = Keep(&d, std::make_unique<hal::SimByteStream>(
+                                clock, std::move(input.serial_imu_chunks), "serial-imu-sim"));
+  } else if (config.imu) {
     if (!input.has_imu) return Status::Error(input.path + ": the replay input has no ADIS16488");
     d.imu_spi = Keep(&d, std::make_unique<hal::Adis16488Emulator>(
                              clock, std::move(input.adis_samples), input.adis_identity));
@@ -209,17 +225,22 @@ Result<std::vector<std::unique_ptr<Driver>>> BuildDrivers(const DaemonConfig& co
   std::vector<std::unique_ptr<Driver>> drivers;
   if (config.imu) {
     const ImuConfig& imu = *config.imu;
-    if (imu.model != ImuModel::kAdis16488) {
-      return Status::Error(config.path + ": imu model 'serial' has no driver in this build");
+    if (imu.model == ImuModel::kSerial) {
+      SerialImuDriverOptions o;
+      o.source = imu.source;
+      o.layout_path = imu.layout;
+      o.baud = static_cast<uint32_t>(imu.serial_baud);
+      drivers.push_back(std::make_unique<SerialImuDriver>(o, devices.imu_serial));
+    } else {
+      Adis16488DriverOptions o;
+      o.source = imu.source;
+      o.dec_rate = static_cast<uint16_t>(imu.dec_rate);
+      o.dr_pin = static_cast<uint8_t>(imu.dr_pin);
+      o.timing.speed_hz = static_cast<uint32_t>(imu.spi_speed_hz);
+      o.timing.stall_us = static_cast<uint16_t>(imu.spi_stall_us);
+      drivers.push_back(
+          std::make_unique<Adis16488Driver>(o, devices.imu_spi, devices.imu_data_ready));
     }
-    Adis16488DriverOptions o;
-    o.source = imu.source;
-    o.dec_rate = static_cast<uint16_t>(imu.dec_rate);
-    o.dr_pin = static_cast<uint8_t>(imu.dr_pin);
-    o.timing.speed_hz = static_cast<uint32_t>(imu.spi_speed_hz);
-    o.timing.stall_us = static_cast<uint16_t>(imu.spi_stall_us);
-    drivers.push_back(
-        std::make_unique<Adis16488Driver>(o, devices.imu_spi, devices.imu_data_ready));
   }
   if (config.gnss) {
     drivers.push_back(

@@ -446,7 +446,7 @@ void CanDriver::Run(DriverContext& ctx) {
       continue;
     }
     if (!*got) {
-      if (exhausted_ && exhausted_()) break;
+      if (exhausted_ ? exhausted_() : bus_->exhausted()) break;
       continue;
     }
     if (failing) {

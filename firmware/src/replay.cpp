@@ -151,6 +151,10 @@ void SetSpan(ReplayInput* in) {
     see(in->gnss_chunks.front().arrival);
     see(in->gnss_chunks.back().arrival);
   }
+  if (!in->serial_imu_chunks.empty()) {
+    see(in->serial_imu_chunks.front().arrival);
+    see(in->serial_imu_chunks.back().arrival);
+  }
   if (lo == INT64_MAX) lo = hi = 0;
   // The logger starts 3 s before the first event: time for the drivers to configure their
   // devices (the u-blox answers on the virtual clock), as dglogd starts before a flight.
@@ -170,6 +174,10 @@ Result<ReplayInput> LoadDgsimOutput(const std::string& dir) {
     const std::string model = root["imu"]["model"].value_or(std::string("ADIS16488"));
     in.dec_rate = static_cast<uint16_t>(root["imu"]["dec_rate"].value_or(int64_t{0}));
     in.has_imu = model == "ADIS16488";
+    in.has_serial_imu = model == "MMQ-G";
+    in.serial_imu_layout = root["imu"]["serial_layout"].value_or(std::string());
+    in.serial_imu_baud =
+        static_cast<uint32_t>(root["imu"]["serial_baud"].value_or(int64_t{460'800}));
     const std::string rx = root["gnss"]["receiver"].value_or(std::string("ublox8"));
     in.gnss_model = (rx == "ublox6" || rx == "u-blox6" || rx == "ublox-6") ? "ublox6" : "ublox8";
   } catch (const toml::parse_error& e) {
@@ -204,6 +212,16 @@ Result<ReplayInput> LoadDgsimOutput(const std::string& dir) {
     }
   } else {
     in.data_ready.clear();
+  }
+  if (in.has_serial_imu) {
+    auto rec =
+        hal::LoadUbxRecording(dir + "/devices/imu_mmqg.bin", dir + "/devices/imu_mmqg_chunks.csv");
+    if (!rec.ok()) return rec.status();
+    for (const hal::UbxRecording::Piece& piece : rec->pieces) {
+      const auto from = rec->bytes.begin() + static_cast<ptrdiff_t>(piece.offset);
+      in.serial_imu_chunks.push_back(
+          {piece.arrival, std::vector<uint8_t>(from, from + static_cast<ptrdiff_t>(piece.length))});
+    }
   }
   const std::string ubx = dir + "/devices/ublox.ubx", chunks = dir + "/devices/ublox_chunks.csv";
   if (fs::exists(ubx)) {

@@ -1,6 +1,8 @@
 // Test helpers for dgsim: run the binary, read its CSV files.
 #pragma once
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -22,8 +24,11 @@ inline std::string DgsimBinary() {
   return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
 }
 
+// Per process: CTest runs each TEST in its own process, two at a time, so directories (and the
+// stderr file below) shared by name would be removed or overwritten under another test.
 inline std::string TempDir(const std::string& name) {
-  const auto p = std::filesystem::path(::testing::TempDir()) / ("dgsim_" + name);
+  const auto p = std::filesystem::path(::testing::TempDir()) /
+                 ("dgsim_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
@@ -36,7 +41,8 @@ struct RunResult {
 
 // Runs dgsim with `args` (shell words), capturing stderr.
 inline RunResult RunDgsim(const std::string& args) {
-  const std::string err_file = std::filesystem::path(::testing::TempDir()) / "dgsim_stderr.txt";
+  const std::string err_file = std::filesystem::path(::testing::TempDir()) /
+                               ("dgsim_stderr_" + std::to_string(::getpid()) + ".txt");
   const std::string cmd = DgsimBinary() + " " + args + " >/dev/null 2>" + err_file;
   const int st = std::system(cmd.c_str());
   RunResult r;

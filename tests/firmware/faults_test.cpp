@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <thread>
 
@@ -83,12 +84,6 @@ ReadBack Read(const std::string& dir) {
   return rb;
 }
 
-int64_t WallNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 pid_t Spawn(const std::vector<std::string>& args, rlim_t fsize_limit = RLIM_INFINITY) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -145,13 +140,21 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
   for (int trial = 0; trial < 100; ++trial) {
     const std::string out = Root() + "/kill-" + std::to_string(trial);
     // Paced at 10x: 200 ms of capture time is 20 ms of wall time.
-    const double speed = 10;
-    const pid_t pid = Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10"});
+    const std::string progress = out + ".progress";
+    const pid_t pid =
+        Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10", "--progress", progress});
     ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-    const int64_t kill_wall = WallNs();
-    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    // Freeze the process, read how far virtual time had come, then kill it.
+    ASSERT_EQ(kill(pid, SIGSTOP), 0);
     int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, WUNTRACED), pid);
+    int64_t progress_ns = 0;
+    {
+      std::ifstream pf(progress, std::ios::binary);
+      pf.read(reinterpret_cast<char*>(&progress_ns), sizeof progress_ns);
+    }
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended before the kill";
     const ReadBack got = Read(out);
@@ -159,22 +162,20 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
     EXPECT_EQ(got.damage, 0u) << "trial " << trial;
     EXPECT_LE(got.torn_tails, 1u) << "trial " << trial;
     ExpectPrefix(got, *reference_, "trial " + std::to_string(trial));
-    // Capture time reached at the kill: the virtual clock runs at `speed` x the wall clock from
-    // about when the log was opened (the pacer starts a little earlier, so this is an upper bound
-    // of the loss).
-    const int64_t reached =
-        got.start_mono_ns +
-        static_cast<int64_t>(static_cast<double>(kill_wall - got.start_wall_ns) * speed);
+    // Virtual time at the kill lies in [progress, progress + 10 ms] (dglogd's pacer).
+    const int64_t reached = progress_ns + 10'000'000;
     // Lost: from the first record of the reference that is not in the log up to the kill.
     const int64_t first_missing = got.data.size() < reference_->data.size()
                                       ? reference_->data[got.data.size()].capture
                                       : reached;
     const int64_t loss = std::max<int64_t>(0, reached - first_missing);
     worst_loss_ns = std::max(worst_loss_ns, loss);
-    // 200 ms sync interval + the writer's 2 ms idle + 10 ms pacer steps + 100 ms of scheduling
-    // slack on a loaded 2-core machine (10 ms of wall time at 10x).
-    EXPECT_LE(loss, 310'000'000) << "trial " << trial << ": lost " << loss / 1e6 << " ms";
+    // The sync interval (200 ms: the buffer is written out when a record is that much newer
+    // than the last write), + the writer's 2 ms idle (records still in the rings) + the 10 ms
+    // uncertainty of `reached`.
+    EXPECT_LE(loss, 212'000'000) << "trial " << trial << ": lost " << loss / 1e6 << " ms";
     fs::remove_all(out);
+    fs::remove(progress);
   }
   RecordProperty("worst_loss_ms", std::to_string(worst_loss_ns / 1'000'000));
   std::printf("worst loss over 100 kills: %.1f ms of capture time\n", worst_loss_ns / 1e6);

@@ -22,3 +22,7 @@ add_dependencies(firmware_faults_test dglogd dgsim)
 dgkit_add_test(NAME dglogd_run_test SOURCES firmware/dglogd_run_test.cpp LIBS dgkit::hal
                LABELS integration)
 add_dependencies(dglogd_run_test dglogd)
+# The serial (MMQ-G) IMU driver in replay of dgsim's UAV-MMQG-300 flight.
+dgkit_add_test(NAME firmware_serial_imu_replay_test SOURCES firmware/serial_imu_replay_test.cpp
+               LIBS dgkit::hal LABELS integration)
+add_dependencies(firmware_serial_imu_replay_test dglogd dgsim)

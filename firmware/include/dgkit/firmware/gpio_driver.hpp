@@ -164,8 +164,8 @@ uint8_t CanDlcFromLength(uint8_t len);
 
 class CanDriver final : public Driver {
  public:
-  // `exhausted` (replay): true once the simulated bus will deliver no more frames, e.g.
-  // [&bus] { return bus.exhausted(); } for a hal::SimCanBus. Empty: never (a real bus).
+  // `exhausted` (replay): true once the simulated bus will deliver no more frames. Empty: the
+  // bus's own exhausted() (hal::SimCanBus: all frames read; a real bus: never).
   CanDriver(CanDriverOptions options, hal::CanBus* bus, std::function<bool()> exhausted = {});
 
   std::string name() const override { return options_.name; }

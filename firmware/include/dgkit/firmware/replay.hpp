@@ -37,6 +37,11 @@ struct ReplayInput {
   hal::Adis16488Identity adis_identity;
   std::vector<hal::EdgeEvent> data_ready;
   std::vector<hal::Adis16488Emulator::Sample> adis_samples;
+  // Serial IMU (MMQ-G): its byte stream in arrival chunks, and its frame layout
+  bool has_serial_imu = false;
+  std::string serial_imu_layout;
+  uint32_t serial_imu_baud = 460'800;
+  std::vector<hal::SimByteStream::Chunk> serial_imu_chunks;
   // GNSS: the u-blox byte stream in arrival chunks
   bool has_gnss = false;
   std::string gnss_model = "ublox8";  // "ublox6" or "ublox8"

@@ -113,6 +113,8 @@ class CanBus {
   virtual Result<bool> Read(CanFrame* frame, int64_t timeout_ns) = 0;
   virtual Status Write(const CanFrame& frame) = 0;
   virtual const char* name() const = 0;
+  // True when no frame will ever come again: a replayed bus that has ended. Real buses: never.
+  virtual bool exhausted() const { return false; }
 };
 
 }  // namespace dgkit::hal

@@ -20,9 +20,8 @@ class SimCanBus final : public CanBus {
   Result<bool> Read(CanFrame* frame, int64_t timeout_ns) override;
   Status Write(const CanFrame& frame) override;
   const char* name() const override { return name_.c_str(); }
-  // True when every frame has been read (the interface has no exhausted(); the CAN driver takes
-  // this as a callback in replay).
-  bool exhausted() const;
+  // True when every frame has been read.
+  bool exhausted() const override;
 
   // The interface is down while from <= now < to: reads fail ("Network is down"), and frames
   // due meanwhile are lost, as on a real bus-off or `ip link set down`.
