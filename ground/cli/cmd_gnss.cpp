@@ -44,6 +44,10 @@ struct GnssArgs {
   double ratio = 3.0;
   bool no_hold = false;
   bool no_partial = false;
+  double code_ratio = 100.0;
+  int min_amb = 4;
+  std::string par = "drop";
+  double par_success = 0.999;
 };
 
 // "X,Y,Z" in metres.
@@ -140,6 +144,11 @@ int RunGnss(const GnssArgs& a) {
     ro.min_ratio = a.ratio;
     ro.fix_and_hold = !a.no_hold;
     ro.partial_fix = !a.no_partial;
+    ro.code_phase_ratio = a.code_ratio;
+    ro.min_fix_ambiguities = a.min_amb;
+    ro.par_method = a.par == "zsr" ? gnss::PartialFixMethod::kDecorrelatedSuccessRate
+                                   : gnss::PartialFixMethod::kDropLeastPrecise;
+    ro.par_success_rate = a.par_success;
     ro.spp = o;
     sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
     stats.epochs = rtk_stats.epochs;
@@ -187,6 +196,10 @@ int RunGnss(const GnssArgs& a) {
       j["options"]["min_ratio"] = a.ratio;
       j["options"]["fix_and_hold"] = ro.fix_and_hold;
       j["options"]["partial_fix"] = ro.partial_fix;
+      j["options"]["code_ratio"] = ro.code_phase_ratio;
+      j["options"]["min_amb"] = ro.min_fix_ambiguities;
+      j["options"]["par"] = a.par;
+      j["options"]["par_success"] = a.par_success;
       j["rtk"] = {
           {"epochs", rtk_stats.epochs},
           {"fixed", rtk_stats.fixed},
@@ -258,6 +271,18 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_flag("--no-hold", a->no_hold, "no fix-and-hold");
   cmd->add_flag("--no-partial", a->no_partial, "no partial ambiguity fixing");
+  cmd->add_option("--code-ratio", a->code_ratio,
+                  "code / phase noise ratio (default 100: 0.3 m code, 3 mm phase)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--min-amb", a->min_amb,
+                  "fewest DD ambiguities to fix (partial fixing stops there; default 4)")
+      ->check(CLI::Range(1, 60));
+  cmd->add_option("--par", a->par,
+                  "partial fixing: drop (least precise ambiguity first) or zsr (decorrelated "
+                  "subset by bootstrapped success rate)")
+      ->check(CLI::IsMember({"drop", "zsr"}));
+  cmd->add_option("--par-success", a->par_success, "zsr: minimum success rate (default 0.999)")
+      ->check(CLI::Range(0.5, 1.0));
   cmd->add_option("--source", a->source, "log rover: the gnss_raw source id (default: first met)");
   cmd->callback([a, exit_code]() { *exit_code = RunGnss(*a); });
 }

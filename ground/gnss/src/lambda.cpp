@@ -204,8 +204,69 @@ Result<IlsResult> LambdaSearch(const Eigen::VectorXd& a, const Eigen::MatrixXd& 
   return out;
 }
 
+namespace {
+
+Result<PartialFixResult> PartialFixDecorrelated(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,
+                                                const PartialFixOptions& options) {
+  const int n = static_cast<int>(a.size());
+  PartialFixResult out;
+  auto red = LambdaReduce(q);
+  if (!red.ok()) return red.status();
+  const Eigen::MatrixXd zt = red->z.transpose();
+  const Eigen::VectorXd za = zt * a;
+  const Eigen::MatrixXd qz = zt * q * red->z;
+  // Largest trailing set with the success rate.
+  double ps = 1.0;
+  int k = 0;
+  for (int i = n - 1; i >= 0; --i) {
+    const double p = std::erf(1.0 / (2.0 * std::sqrt(2.0 * red->d[i])));  // 2 Phi(x) - 1
+    if (ps * p < options.min_success_rate) break;
+    ps *= p;
+    ++k;
+  }
+  const int min_n = std::max(1, options.min_ambiguities);
+  bool first = true;
+  for (; k >= min_n; --k) {
+    const int s0 = n - k;
+    auto ils = LambdaSearch(za.segment(s0, k), qz.block(s0, s0, k, k), 2);
+    if (!ils.ok()) return ils.status();
+    const double ratio = std::min(ils->ratio(), options.max_ratio_cap);
+    if (first) out.ratio = ratio;
+    first = false;
+    if (ratio >= options.min_ratio) {
+      out.fixed = true;
+      out.f = zt.bottomRows(k);
+      out.values = ils->candidates.col(0);
+      out.ratio = ratio;
+      out.dropped = n - k;
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,
                                     const PartialFixOptions& options) {
+  if (options.method == PartialFixMethod::kDecorrelatedSuccessRate) {
+    auto full = LambdaSearch(a, q, 2);
+    if (!full.ok()) return full.status();
+    const double ratio = std::min(full->ratio(), options.max_ratio_cap);
+    if (ratio >= options.min_ratio && a.size() >= options.min_ambiguities) {
+      PartialFixResult out;
+      out.fixed = true;
+      out.f = Eigen::MatrixXd::Identity(a.size(), a.size());
+      out.values = full->candidates.col(0);
+      out.ratio = ratio;
+      out.indices.resize(static_cast<size_t>(a.size()));
+      std::iota(out.indices.begin(), out.indices.end(), 0);
+      return out;
+    }
+    auto p = PartialFixDecorrelated(a, q, options);
+    if (p.ok() && !p->fixed) p->ratio = ratio;
+    return p;
+  }
   const int n = static_cast<int>(a.size());
   PartialFixResult out;
   std::vector<int> idx(static_cast<size_t>(n));
@@ -234,6 +295,8 @@ Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::Matri
       out.fixed = true;
       out.indices = sub;
       out.values = ils->candidates.col(0);
+      out.f = Eigen::MatrixXd::Zero(k, n);
+      for (int i = 0; i < k; ++i) out.f(i, sub[static_cast<size_t>(i)]) = 1;
       out.ratio = ratio;
       out.dropped = n - k;
       return out;

@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include <Eigen/Dense>
@@ -415,6 +413,8 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   PartialFixOptions pf;
   pf.min_ratio = o_.min_ratio;
   pf.min_ambiguities = o_.partial_fix ? o_.min_fix_ambiguities : na;
+  pf.method = o_.par_method;
+  pf.min_success_rate = o_.par_success_rate;
   if (na < o_.min_fix_ambiguities) return sol;
   auto fix = PartialFix(a, qa, pf);
   if (!fix.ok()) return sol;
@@ -424,33 +424,30 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     ++st_->ratio_count;
   }
   if (!fix->fixed) return sol;
-  const int nf = static_cast<int>(fix->indices.size());
-  Eigen::MatrixXd qs(nf, nf), qps(3, nf);
-  Eigen::VectorXd as(nf);
-  for (int i = 0; i < nf; ++i) {
-    const int ii = fix->indices[static_cast<size_t>(i)];
-    as[i] = a[ii];
-    qps.col(i) = qpa.col(ii);
-    for (int j = 0; j < nf; ++j) qs(i, j) = qa(ii, fix->indices[static_cast<size_t>(j)]);
-  }
+  // Conditional update on f a = values.
+  const Eigen::MatrixXd& f = fix->f;
+  const int nf = static_cast<int>(f.rows());
+  const Eigen::MatrixXd qs = f * qa * f.transpose();
+  const Eigen::MatrixXd qps = qpa * f.transpose();
   Eigen::LLT<Eigen::MatrixXd> llt(qs);
   if (llt.info() != Eigen::Success) return sol;
-  const Eigen::Vector3d r_fix = x_.head<3>() - qps * llt.solve(as - fix->values);
+  const Eigen::VectorXd innov = f * a - fix->values;
+  const Eigen::Vector3d r_fix = x_.head<3>() - qps * llt.solve(innov);
   const Eigen::Matrix3d p_fix = p_.topLeftCorner(3, 3) - qps * llt.solve(qps.transpose());
-  // Validate: the DD phase residuals at the fixed position with the fixed integers.
+  const Eigen::VectorXd a_cond = a - qa * f.transpose() * llt.solve(innov);
+  // Validate: the DD phase residuals at the fixed position with the conditioned ambiguities.
   {
     const ZeroDiff& rr = rz[static_cast<size_t>(ref)];
     const ZeroDiff& br = base_zd_[static_cast<size_t>(ref)];
     const Eigen::Vector3d dr = r_fix - r_lin;
-    for (int i = 0; i < nf; ++i) {
-      const int prn = used_phase[static_cast<size_t>(fix->indices[static_cast<size_t>(i)])];
+    for (int i = 0; i < na; ++i) {
+      const int prn = used_phase[static_cast<size_t>(i)];
       const ZeroDiff& ri = rz[static_cast<size_t>(prn)];
       const ZeroDiff& bi = base_zd_[static_cast<size_t>(prn)];
       const double dd = (ri.phase_m - bi.phase_m) - (rr.phase_m - br.phase_m);
       // The model at r_fix: the range changes by -(los_i - los_ref) . dr.
-      const double res = dd + (ri.los_e - rr.los_e).dot(dr) - kLambda * fix->values[i];
+      const double res = dd + (ri.los_e - rr.los_e).dot(dr) - kLambda * a_cond[i];
       const double sig = std::sqrt(sd_var(prn, 1.0) + sd_var(ref, 1.0));
-      if (std::getenv("DGKIT_RTK_DEBUG")) std::fprintf(stderr, "G%02d res %.4f sig %.4f\n", prn, res, sig);
       if (std::abs(res) > o_.max_fixed_residual_sigma * sig) {
         if (st_) ++st_->fixes_refused;
         return sol;
@@ -461,17 +458,16 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   sol.r_e_m = r_fix;
   sol.cov_r_e_m2 = 0.5 * (p_fix + p_fix.transpose());
   if (o_.fix_and_hold && !o_.instantaneous) {
-    std::vector<int> idx{0, 1, 2};
-    idx.push_back(kNumPos + ref);
-    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(nf, 3 + 1 + nf);
-    Eigen::VectorXd v(nf);
-    for (int i = 0; i < nf; ++i) {
-      const int prn = used_phase[static_cast<size_t>(fix->indices[static_cast<size_t>(i)])];
-      idx.push_back(kNumPos + prn);
-      h(i, 3) = -1;
-      h(i, 4 + i) = 1;
-      v[i] = fix->values[i] - (x_[kNumPos + prn] - x_[kNumPos + ref]);
+    std::vector<int> idx{kNumPos + ref};
+    for (int prn : used_phase) idx.push_back(kNumPos + prn);
+    // DD ambiguity k = N_prn - N_ref: row of f times that.
+    Eigen::MatrixXd dsub = Eigen::MatrixXd::Zero(na, na + 1);
+    for (int k = 0; k < na; ++k) {
+      dsub(k, 0) = -1;
+      dsub(k, 1 + k) = 1;
     }
+    const Eigen::MatrixXd h = f * dsub;
+    const Eigen::VectorXd v = -innov;
     const Eigen::MatrixXd rh =
         Eigen::MatrixXd::Identity(nf, nf) * o_.hold_sigma_cycles * o_.hold_sigma_cycles;
     KalmanUpdate(idx, h, v, rh);

@@ -41,20 +41,33 @@ struct IlsResult {
 // The `m` integer vectors closest to `a` in the metric of Q^-1 (m >= 1).
 Result<IlsResult> LambdaSearch(const Eigen::VectorXd& a, const Eigen::MatrixXd& q, int m = 2);
 
+enum class PartialFixMethod {
+  // Drop the original ambiguity with the largest variance until the ratio passes.
+  kDropLeastPrecise,
+  // In the decorrelated space Z^T a: fix the most precise trailing components whose bootstrapped
+  // success rate prod(2 Phi(1 / (2 sqrt(D_i))) - 1) reaches min_success_rate (Teunissen 1998),
+  // with the ratio test on that subset; one component fewer while the ratio fails.
+  kDecorrelatedSuccessRate,
+};
 struct PartialFixOptions {
+  PartialFixMethod method = PartialFixMethod::kDropLeastPrecise;
+  double min_success_rate = 0.999;
   double min_ratio = 3.0;
   int min_ambiguities = 4;  // fewer fixed than this: no fix
   double max_ratio_cap = 999.9;
 };
 struct PartialFixResult {
   bool fixed = false;
-  std::vector<int> indices;  // the fixed subset, indices into a (ascending)
-  Eigen::VectorXd values;    // their integers, in the order of `indices`
+  // The fixed integer combinations: f * a = values (f integer, rows independent). For
+  // kDropLeastPrecise f selects `indices`.
+  Eigen::MatrixXd f;
+  Eigen::VectorXd values;
+  std::vector<int> indices;  // kDropLeastPrecise: the fixed subset, indices into a (ascending)
   double ratio = 0;          // of the subset accepted, or of the full set when none
   int dropped = 0;
 };
-// Ratio test with partial fixing: the full set first; while the ratio fails, drop the
-// ambiguity with the largest variance, as long as at least min_ambiguities remain.
+// Ratio test with partial fixing: the full set first; while the ratio fails, fix a smaller
+// subset (options.method), as long as at least min_ambiguities remain.
 Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,
                                     const PartialFixOptions& options = {});
 

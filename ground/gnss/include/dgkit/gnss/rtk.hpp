@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "dgkit/common/error.hpp"
+#include "dgkit/gnss/lambda.hpp"
 #include "dgkit/gnss/models.hpp"
 #include "dgkit/gnss/nav_store.hpp"
 #include "dgkit/gnss/obs.hpp"
@@ -30,6 +31,8 @@ struct RtkOptions {
   double min_ratio = 3.0;       // ratio test threshold
   bool partial_fix = true;      // drop the least precise ambiguities until the ratio passes
   int min_fix_ambiguities = 4;  // fewer DD ambiguities: no fix
+  PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
+  double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
   // Zero-difference noise, sigma^2 = a^2 + b^2 / sin^2(el), per receiver (RTKLIB's defaults).
   double phase_sigma_a_m = 0.003;
   double phase_sigma_b_m = 0.003;
