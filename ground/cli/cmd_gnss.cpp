@@ -48,6 +48,7 @@ struct GnssArgs {
   int min_amb = 4;
   std::string par = "drop";
   double par_success = 0.999;
+  double par_ratio = 0;
 };
 
 // "X,Y,Z" in metres.
@@ -143,12 +144,14 @@ int RunGnss(const GnssArgs& a) {
     ro.instantaneous = a.instantaneous;
     ro.min_ratio = a.ratio;
     ro.fix_and_hold = !a.no_hold;
-    ro.partial_fix = !a.no_partial;
+    // Single-epoch partial fixing gave wrong fixes on the GEONET pair (docs/gnss.md): off there.
+    ro.partial_fix = !a.no_partial && !a.instantaneous;
     ro.code_phase_ratio = a.code_ratio;
     ro.min_fix_ambiguities = a.min_amb;
     ro.par_method = a.par == "zsr" ? gnss::PartialFixMethod::kDecorrelatedSuccessRate
                                    : gnss::PartialFixMethod::kDropLeastPrecise;
     ro.par_success_rate = a.par_success;
+    ro.partial_min_ratio = a.par_ratio;
     ro.spp = o;
     sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
     stats.epochs = rtk_stats.epochs;
@@ -200,6 +203,7 @@ int RunGnss(const GnssArgs& a) {
       j["options"]["min_amb"] = ro.min_fix_ambiguities;
       j["options"]["par"] = a.par;
       j["options"]["par_success"] = a.par_success;
+      j["options"]["par_ratio"] = a.par_ratio;
       j["rtk"] = {
           {"epochs", rtk_stats.epochs},
           {"fixed", rtk_stats.fixed},
@@ -283,6 +287,9 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"drop", "zsr"}));
   cmd->add_option("--par-success", a->par_success, "zsr: minimum success rate (default 0.999)")
       ->check(CLI::Range(0.5, 1.0));
+  cmd->add_option("--par-ratio", a->par_ratio,
+                  "drop: ratio a partial subset must pass (default: the --ratio threshold)")
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--source", a->source, "log rover: the gnss_raw source id (default: first met)");
   cmd->callback([a, exit_code]() { *exit_code = RunGnss(*a); });
 }

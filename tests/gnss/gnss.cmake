@@ -32,3 +32,8 @@ endif()
 if(TARGET dgkit_gnss)
   dgkit_add_test(NAME gnss_lambda_test SOURCES gnss/lambda_test.cpp LIBS dgkit::gnss LABELS unit)
 endif()
+# Issue 5 part 2 (RTK): DGPS / L1 RTK on the GEONET pair against RTKLIB (runs rnx2rtkp if installed).
+if(TARGET dgkit_gnss)
+  dgkit_add_test(NAME gnss_rtk_test SOURCES gnss/rtk_test.cpp LIBS dgkit::gnss
+                 LABELS realdata TIMEOUT 120)
+endif()

@@ -289,9 +289,11 @@ Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::Matri
     auto ils = LambdaSearch(as, qs, 2);
     if (!ils.ok()) return ils.status();
     const double ratio = std::min(ils->ratio(), options.max_ratio_cap);
+    const double need =
+        first ? options.min_ratio : std::max(options.min_ratio, options.partial_min_ratio);
     if (first) out.ratio = ratio;
     first = false;
-    if (ratio >= options.min_ratio) {
+    if (ratio >= need) {
       out.fixed = true;
       out.indices = sub;
       out.values = ils->candidates.col(0);

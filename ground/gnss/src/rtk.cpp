@@ -414,6 +414,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   pf.min_ratio = o_.min_ratio;
   pf.min_ambiguities = o_.partial_fix ? o_.min_fix_ambiguities : na;
   pf.method = o_.par_method;
+  pf.partial_min_ratio = o_.partial_min_ratio;
   pf.min_success_rate = o_.par_success_rate;
   if (na < o_.min_fix_ambiguities) return sol;
   auto fix = PartialFix(a, qa, pf);
@@ -458,13 +459,14 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   sol.r_e_m = r_fix;
   sol.cov_r_e_m2 = 0.5 * (p_fix + p_fix.transpose());
   if (o_.fix_and_hold && !o_.instantaneous) {
-    std::vector<int> idx{kNumPos + ref};
+    // The position takes part: the update must keep its cross-covariances consistent.
+    std::vector<int> idx{0, 1, 2, kNumPos + ref};
     for (int prn : used_phase) idx.push_back(kNumPos + prn);
     // DD ambiguity k = N_prn - N_ref: row of f times that.
-    Eigen::MatrixXd dsub = Eigen::MatrixXd::Zero(na, na + 1);
+    Eigen::MatrixXd dsub = Eigen::MatrixXd::Zero(na, 3 + na + 1);
     for (int k = 0; k < na; ++k) {
-      dsub(k, 0) = -1;
-      dsub(k, 1 + k) = 1;
+      dsub(k, 3) = -1;
+      dsub(k, 4 + k) = 1;
     }
     const Eigen::MatrixXd h = f * dsub;
     const Eigen::VectorXd v = -innov;

@@ -53,6 +53,9 @@ struct PartialFixOptions {
   PartialFixMethod method = PartialFixMethod::kDropLeastPrecise;
   double min_success_rate = 0.999;
   double min_ratio = 3.0;
+  // A subset smaller than the full set must pass this ratio (>= min_ratio; 0: min_ratio): with
+  // fewer ambiguities the ratio test discriminates less.
+  double partial_min_ratio = 0;
   int min_ambiguities = 4;  // fewer fixed than this: no fix
   double max_ratio_cap = 999.9;
 };

@@ -33,6 +33,7 @@ struct RtkOptions {
   int min_fix_ambiguities = 4;  // fewer DD ambiguities: no fix
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
+  double partial_min_ratio = 0;     // kDropLeastPrecise: ratio a subset must pass (0: min_ratio)
   // Zero-difference noise, sigma^2 = a^2 + b^2 / sin^2(el), per receiver (RTKLIB's defaults).
   double phase_sigma_a_m = 0.003;
   double phase_sigma_b_m = 0.003;

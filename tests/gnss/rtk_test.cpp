@@ -1,0 +1,217 @@
+// DGPS and L1 RTK (ground/gnss/rtk.hpp) on the GEONET pair against RTKLIB (docs/gnss.md,
+// "Differential positioning and RTK"): kinematic fix rate and agreement with rnx2rtkp's fixed
+// positions (the data set's reference file, and rnx2rtkp run here with a 10 deg mask), static,
+// DGPS, instantaneous ambiguity resolution without wrong fixes; base epoch matching.
+#include "dgkit/gnss/rtk.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+
+#include "dgkit/gnss/rinex.hpp"
+#include "dgkit/gnss/solution_io.hpp"
+#include "gnss/gnss_test_util.hpp"
+
+namespace dgkit::gnss {
+namespace {
+
+const std::string kGeonet = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk";
+const std::string kRover = kGeonet + "/07590920.05o";
+const std::string kBase = kGeonet + "/30400920.05o";
+const std::string kNav = kGeonet + "/30400920.05n";
+const std::string kRefPos = kGeonet + "/rtklib-kinematic-L1.pos";
+const Eigen::Vector3d kBasePos(-3978241.958, 3382840.234, 3649900.853);
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct Geonet {
+  ObsData rover, base;
+  NavStore nav;
+};
+
+const Geonet* LoadGeonet() {
+  static std::optional<Geonet> g;
+  static bool tried = false;
+  if (!tried) {
+    tried = true;
+    auto r = ReadRinexObs(kRover);
+    auto b = ReadRinexObs(kBase);
+    auto n = ReadRinexNav(kNav);
+    if (r.ok() && b.ok() && n.ok()) g = Geonet{std::move(*r), std::move(*b), std::move(*n)};
+  }
+  return g ? &*g : nullptr;
+}
+
+#define REQUIRE_GEONET()            \
+  const Geonet* geo = LoadGeonet(); \
+  if (!geo) GTEST_SKIP() << "GEONET data missing or unreadable under " << kGeonet;
+
+int Count(const std::vector<PvtSolution>& s, SolutionQuality q) {
+  int n = 0;
+  for (const auto& x : s) n += x.quality == q;
+  return n;
+}
+
+// RMS of the 3D differences of the epochs fixed in both, and how many there are.
+double FixedRmsVs(const std::vector<PvtSolution>& ours, const std::vector<PosRecord>& ref,
+                  int* common) {
+  std::map<int64_t, Eigen::Vector3d> r;
+  for (const auto& p : ref)
+    if (p.q == 1) r[(p.t.ns + 500000) / 1000000] = p.r_e_m;
+  double s = 0;
+  *common = 0;
+  for (const auto& x : ours) {
+    if (x.quality != SolutionQuality::kFix) continue;
+    auto it = r.find((x.t.ns + 500000) / 1000000);
+    if (it == r.end()) continue;
+    s += (x.r_e_m - it->second).squaredNorm();
+    ++*common;
+  }
+  return *common ? std::sqrt(s / *common) : 1e9;
+}
+
+Eigen::Vector3d FixedMean(const std::vector<PvtSolution>& s, int* n) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  *n = 0;
+  for (const auto& x : s)
+    if (x.quality == SolutionQuality::kFix) m += x.r_e_m, ++*n;
+  return *n ? Eigen::Vector3d(m / *n) : m;
+}
+
+TEST(GnssRtk, NearestBaseEpochWithinTolerance) {
+  std::vector<ObsEpoch> base(3);
+  base[0].t = GpsTime::FromSeconds(1000);
+  base[1].t = GpsTime::FromSeconds(1030);
+  base[2].t = GpsTime::FromSeconds(1060);
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1000), 1.0), 0u);
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1041), 30.0), 1u);
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1050), 30.0), 2u);
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1045), 30.0), 1u);  // tie: earlier
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1095), 30.0), std::nullopt);
+  EXPECT_EQ(NearestBaseEpoch(base, GpsTime::FromSeconds(1015.5), 14.0), std::nullopt);
+  EXPECT_EQ(NearestBaseEpoch({}, GpsTime::FromSeconds(1000), 30.0), std::nullopt);
+}
+
+TEST(GnssRtk, GeonetKinematicL1FixesAsRtklibAndAgreesToTheMillimetre) {
+  REQUIRE_GEONET();
+  auto ref = ReadPos(kRefPos);
+  ASSERT_TRUE(ref.ok()) << ref.message();
+  RtkOptions o;
+  RtkRunStats st;
+  const auto sols = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o, &st);
+  const int fixed = Count(sols, SolutionQuality::kFix);
+  int common = 0;
+  const double rms = FixedRmsVs(sols, *ref, &common);
+  std::printf(
+      "kinematic L1, 15 deg: %zu solutions, %d fixed (%.1f %%), %d float; %d fixed in "
+      "both, 3D RMS %.4f m vs rnx2rtkp\n",
+      sols.size(), fixed, 100.0 * fixed / sols.size(), Count(sols, SolutionQuality::kFloat), common,
+      rms);
+  EXPECT_EQ(sols.size(), 115u);  // as rnx2rtkp: the last 5 epochs have too few satellites
+  EXPECT_GE(fixed, 0.99 * static_cast<double>(sols.size()));
+  EXPECT_GE(common, 110);
+  EXPECT_LT(rms, 0.01);
+}
+
+TEST(GnssRtk, GeonetKinematicL1TenDegreeMaskAgreesWithRnx2rtkp) {
+  REQUIRE_GEONET();
+  if (!gnss_test::HaveTool("rnx2rtkp"))
+    GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) not installed";
+  const std::string dir = gnss_test::TestDir("rtk_geonet_m10");
+  const std::string cmd = "rnx2rtkp -p 2 -f 1 -e -m 10 -r " + std::to_string(kBasePos.x()) + " " +
+                          std::to_string(kBasePos.y()) + " " + std::to_string(kBasePos.z()) +
+                          " -o " + dir + "/m10.pos " + kRover + " " + kBase + " " + kNav +
+                          " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  auto ref = ReadPos(dir + "/m10.pos");
+  ASSERT_TRUE(ref.ok()) << ref.message();
+  int ref_fixed = 0;
+  for (const auto& p : *ref) ref_fixed += p.q == 1;
+  RtkOptions o;
+  o.elevation_mask_rad = 10 * kDeg;
+  o.spp.elevation_mask_rad = 10 * kDeg;
+  const auto sols = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o);
+  const int fixed = Count(sols, SolutionQuality::kFix);
+  int common = 0;
+  const double rms = FixedRmsVs(sols, *ref, &common);
+  std::printf(
+      "kinematic L1, 10 deg: %zu solutions, %d fixed (%.1f %%; rnx2rtkp %d of %zu); %d "
+      "fixed in both, 3D RMS %.4f m\n",
+      sols.size(), fixed, 100.0 * fixed / sols.size(), ref_fixed, ref->size(), common, rms);
+  EXPECT_EQ(sols.size(), 120u);
+  EXPECT_GE(fixed, 0.99 * static_cast<double>(sols.size()));
+  EXPECT_GE(common, ref_fixed - 1);
+  EXPECT_LT(rms, 0.01);
+}
+
+TEST(GnssRtk, GeonetInstantaneousFixesHaveNoWrongFix) {
+  REQUIRE_GEONET();
+  RtkOptions o;
+  o.instantaneous = true;
+  o.partial_fix = false;  // single-epoch partial fixing gives wrong fixes here (docs/gnss.md)
+  RtkRunStats st;
+  const auto sols = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o, &st);
+  int n = 0;
+  const Eigen::Vector3d mean = FixedMean(sols, &n);
+  int wrong = 0;
+  for (const auto& x : sols)
+    if (x.quality == SolutionQuality::kFix && (x.r_e_m - mean).norm() > 0.05) ++wrong;
+  // The kinematic solution's fixed mean (rnx2rtkp's, data README) as an independent truth.
+  const Eigen::Vector3d rtk_mean(-3976219.1883, 3382371.6062, 3652511.1455);
+  std::printf(
+      "instantaneous L1: %d of %zu fixed (%.1f %%; rnx2rtkp -i 27.8 %%), %d wrong "
+      "(> 5 cm from the mean), mean %.4f m from the kinematic mean\n",
+      n, sols.size(), 100.0 * n / sols.size(), wrong, (mean - rtk_mean).norm());
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LT((mean - rtk_mean).norm(), 0.01);
+  EXPECT_GE(n, 0.25 * static_cast<double>(sols.size()));
+}
+
+TEST(GnssRtk, GeonetStaticAndDgps) {
+  REQUIRE_GEONET();
+  const Eigen::Vector3d rtk_mean(-3976219.1883, 3382371.6062, 3652511.1455);
+  RtkOptions s;
+  s.mode = RtkMode::kStatic;
+  const auto st = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, s);
+  int n = 0;
+  const Eigen::Vector3d m = FixedMean(st, &n);
+  double max_dev = 0;
+  for (const auto& x : st)
+    if (x.quality == SolutionQuality::kFix) max_dev = std::max(max_dev, (x.r_e_m - m).norm());
+  std::printf("static L1: %d of %zu fixed, max %.4f m from the mean, mean %.4f m from kinematic\n",
+              n, st.size(), max_dev, (m - rtk_mean).norm());
+  EXPECT_GE(n, 0.95 * static_cast<double>(st.size()));
+  EXPECT_LT(max_dev, 0.01);
+  EXPECT_LT((m - rtk_mean).norm(), 0.01);
+
+  RtkOptions d;
+  d.mode = RtkMode::kDgps;
+  const auto dg = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, d);
+  ASSERT_EQ(dg.size(), 115u);
+  double s2 = 0;
+  for (const auto& x : dg) {
+    EXPECT_EQ(x.quality, SolutionQuality::kDgps);
+    s2 += (x.r_e_m - rtk_mean).squaredNorm();
+  }
+  const double rms = std::sqrt(s2 / dg.size());
+  std::printf("dgps: %zu epochs, 3D RMS %.3f m from the RTK mean\n", dg.size(), rms);
+  EXPECT_LT(rms, 1.0);
+}
+
+TEST(GnssRtk, WithoutBaseEpochsTheRoverIsSinglePoint) {
+  REQUIRE_GEONET();
+  ObsData base = geo->base;
+  base.epochs.erase(base.epochs.begin() + 10, base.epochs.end());  // base ends after 5 min
+  RtkOptions o;
+  o.base_time_tolerance_s = 1.0;
+  RtkRunStats st;
+  const auto sols = SolveRtkAll(geo->rover, base, kBasePos, geo->nav, o, &st);
+  EXPECT_EQ(st.no_base, 110u);
+  EXPECT_GT(Count(sols, SolutionQuality::kSingle), 100);
+  EXPECT_GE(Count(sols, SolutionQuality::kFix), 8);
+}
+
+}  // namespace
+}  // namespace dgkit::gnss
