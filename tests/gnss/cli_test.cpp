@@ -268,9 +268,48 @@ TEST(GnssCli, GnssUsageErrorsExitTwo) {
   const auto k = RunCommand(DgkitBinary(), {"gnss", "--rover", kRover, "--nav", kNav, "-o",
                                             dir + "/x.pos", "--mode", "kinematic"});
   EXPECT_EQ(k.exit_code, 2);
-  EXPECT_EQ(k.err, "dgkit gnss: --mode kinematic is not available yet (this version: single)\n");
+  EXPECT_EQ(k.err, "dgkit gnss: --mode kinematic needs --base OBS and --base-pos X,Y,Z\n");
+  const auto bp =
+      RunCommand(DgkitBinary(), {"gnss", "--rover", kRover, "--nav", kNav, "-o", dir + "/x.pos",
+                                 "--mode", "kinematic", "--base", kRover, "--base-pos", "1,2"});
+  EXPECT_EQ(bp.exit_code, 2);
+  EXPECT_NE(bp.err.find("--base-pos '1,2': expected X,Y,Z"), std::string::npos) << bp.err;
   EXPECT_EQ(RunCommand(DgkitBinary(), {"gnss", "--rover", kRover, "-o", "x", "--bogus"}).exit_code,
             2);
+}
+
+// Issue 5 part 2: L1 kinematic RTK through the CLI, read back as RTKLIB's .pos, JSON summary.
+TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
+  REQUIRE_FILE(kRover);
+  const std::string base = kData + "/gnss/geonet-rtk/30400920.05o";
+  const std::string nav = kData + "/gnss/geonet-rtk/30400920.05n";
+  REQUIRE_FILE(base);
+  const std::string dir = gnss_test::TestDir("cli_gnss_rtk");
+  const auto r =
+      RunCommand(DgkitBinary(), {"gnss", "--mode", "kinematic", "--rover", kRover, "--base", base,
+                                 "--base-pos", "-3978241.958,3382840.234,3649900.853", "--nav", nav,
+                                 "--freq", "l1", "-o", dir + "/k.pos", "--json", dir + "/k.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, dir + "/k.pos: 120 epochs: 114 fixed, 1 float, 0 dgps, 0 single (kinematic)\n");
+  auto pos = dgkit::gnss::ReadPos(dir + "/k.pos");
+  ASSERT_TRUE(pos.ok()) << pos.message();
+  ASSERT_EQ(pos->size(), 115u);
+  int q1 = 0;
+  for (const auto& p : *pos) {
+    q1 += p.q == 1;
+    if (p.q == 1) {
+      EXPECT_GE(p.ratio, 3.0);
+      EXPECT_LT((p.r_e_m - Eigen::Vector3d(-3976219.1883, 3382371.6062, 3652511.1455)).norm(),
+                0.15);
+    }
+  }
+  EXPECT_EQ(q1, 114);
+  auto j = nlohmann::json::parse(*gnss_test::ReadText(dir + "/k.json"));
+  EXPECT_EQ(j["rtk"]["fixed"], 114);
+  EXPECT_EQ(j["rtk"]["float"], 1);
+  EXPECT_EQ(j["fixed"], 114);
+  EXPECT_GE(j["mean_ratio"].get<double>(), 3.0);
+  EXPECT_EQ(j["base"], base);
 }
 
 }  // namespace

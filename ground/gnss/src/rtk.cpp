@@ -240,7 +240,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
       const double dt = static_cast<double>(rov.t - tr.prev_t) * 1e-9;
       if (dt > 0 && dt <= 2.0) {
         dop_diff[static_cast<size_t>(prn)] =
-            (r.cp_cycles - tr.prev_cp) - 0.5 * (r.doppler_hz + tr.prev_doppler) * dt;
+            (r.cp_cycles - tr.prev_cp) + 0.5 * (r.doppler_hz + tr.prev_doppler) * dt;
         dop_sats.push_back(prn);
       }
     }
