@@ -37,3 +37,9 @@ if(TARGET dgkit_gnss)
   dgkit_add_test(NAME gnss_rtk_test SOURCES gnss/rtk_test.cpp LIBS dgkit::gnss
                  LABELS realdata TIMEOUT 120)
 endif()
+# RTK on dgsim's smoke flight (runs the dgsim binary; the antenna truth).
+if(TARGET dgkit_gnss AND TARGET dgsim)
+  dgkit_add_test(NAME gnss_rtk_sim_test SOURCES gnss/rtk_sim_test.cpp LIBS dgkit::gnss
+                 LABELS integration TIMEOUT 120)
+  add_dependencies(gnss_rtk_sim_test dgsim)
+endif()
