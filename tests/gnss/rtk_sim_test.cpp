@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "cli_runner.hpp"
@@ -25,17 +26,23 @@ struct Flight {
   std::vector<std::array<double, 4>> truth;  // t_gps_s, x, y, z
 };
 
-const Flight* SimulateFlight() {
-  static std::optional<Flight> f;
-  static bool tried = false;
-  if (tried) return f ? &*f : nullptr;
-  tried = true;
-  const std::string dir = gnss_test::TestDir("rtk_sim_smoke");
+std::optional<Flight> Simulate(const std::string& preset);
+
+const Flight* SimulateFlight(const std::string& preset = "smoke") {
+  static std::map<std::string, std::optional<Flight>> cache;
+  auto it = cache.find(preset);
+  if (it == cache.end()) it = cache.emplace(preset, Simulate(preset)).first;
+  return it->second ? &*it->second : nullptr;
+}
+
+std::optional<Flight> Simulate(const std::string& preset) {
+  std::optional<Flight> f;
+  const std::string dir = gnss_test::TestDir("rtk_sim_" + preset);
   const std::string dgsim = std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
-  auto r = dgkit::testing::RunCommand(dgsim, {"--preset", "smoke", "--out", dir + "/sim"});
+  auto r = dgkit::testing::RunCommand(dgsim, {"--preset", preset, "--out", dir + "/sim"});
   if (r.exit_code != 0) {
     ADD_FAILURE() << "dgsim failed: " << r.err;
-    return nullptr;
+    return f;
   }
   Flight fl;
   auto rov = ReadObservationInput(dir + "/sim/devices/ublox.ubx");
@@ -43,7 +50,7 @@ const Flight* SimulateFlight() {
   auto nav = ReadRinexNav(dir + "/sim/base/base.nav");
   if (!rov.ok() || !base.ok() || !nav.ok()) {
     ADD_FAILURE() << "cannot read the simulated flight";
-    return nullptr;
+    return f;
   }
   fl.rover = std::move(rov->obs);
   fl.base = std::move(*base);
@@ -69,10 +76,10 @@ const Flight* SimulateFlight() {
   }
   if (fl.base_r.norm() < 6e6 || fl.truth.size() < 100) {
     ADD_FAILURE() << "no base position or truth in " << dir;
-    return nullptr;
+    return f;
   }
   f = std::move(fl);
-  return &*f;
+  return f;
 }
 
 Eigen::Vector3d TruthAt(const Flight& f, double t) {
@@ -126,6 +133,30 @@ TEST(GnssRtkSim, SmokeFlightFixesAndMatchesTheAntennaTruth) {
   EXPECT_LE(s.rms, 0.02);
   EXPECT_EQ(s.wrong, 0);
   EXPECT_GT(st.slips_lli, 0u);  // the simulation has slips (flagged by the receiver)
+}
+
+// The 10-minute ADIS-300 flight: turns banked to 42 deg tilt the antenna, satellites drop (128
+// epochs below 4: no solution from anything) and slip; ambiguities restart after a gap.
+TEST(GnssRtkSim, Adis300FlightFixesAndMatchesTheAntennaTruth) {
+  const Flight* f = SimulateFlight("UAV-ADIS-300");
+  ASSERT_NE(f, nullptr);
+  RtkOptions o;
+  RtkRunStats st;
+  const auto sols = SolveRtkAll(f->rover, f->base, f->base_r, f->nav, o, &st);
+  const Score s = ScoreAgainstTruth(*f, sols);
+  std::printf(
+      "dgsim UAV-ADIS-300, kinematic L1: %d solutions of %zu epochs, %d fixed (%.1f %% of "
+      "the solutions, %.1f %% of the epochs), 3D RMS %.4f m (max %.4f) vs truth, %d wrong "
+      "fixes (> 10 cm); slips: %llu LLI, %llu Doppler, %llu jump, %llu outage\n",
+      s.solutions, f->rover.epochs.size(), s.fixed, 100.0 * s.fixed / s.solutions,
+      100.0 * s.fixed / static_cast<double>(f->rover.epochs.size()), s.rms, s.max, s.wrong,
+      static_cast<unsigned long long>(st.slips_lli),
+      static_cast<unsigned long long>(st.slips_doppler),
+      static_cast<unsigned long long>(st.slips_jump),
+      static_cast<unsigned long long>(st.slips_outage));
+  EXPECT_GE(s.fixed, 0.98 * s.solutions);
+  EXPECT_LE(s.rms, 0.02);
+  EXPECT_EQ(s.wrong, 0);
 }
 
 TEST(GnssRtkSim, UnflaggedCycleSlipIsCaughtByDoppler) {

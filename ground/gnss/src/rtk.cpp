@@ -106,6 +106,7 @@ class RtkEngine {
   }
 
   std::optional<PvtSolution> Process(const ObsEpoch& rov, const ObsEpoch* base, size_t base_idx);
+  void set_interval(double s) { interval_s_ = s; }
 
  private:
   double PhaseVar(double el) const {
@@ -153,6 +154,7 @@ class RtkEngine {
   Eigen::VectorXd x_;
   Eigen::MatrixXd p_;
   bool pos_init_ = false;
+  double interval_s_ = 0;  // nominal rover interval (median of the first differences)
   std::array<SatTrack, kNumAmb> tracks_{};
   std::optional<Eigen::Vector3d> prior_;
   size_t cached_base_ = SIZE_MAX;
@@ -235,6 +237,14 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     if (slip && tr.active) {
       ResetAmb(prn);
       if (st_) ++st_->slips_lli;
+    }
+    // A gap in time (epochs without a solution count too): longer than max_outage_epochs
+    // rover intervals restarts the ambiguity.
+    if (tr.active && interval_s_ > 0 &&
+        static_cast<double>(rov.t - tr.prev_t) * 1e-9 >
+            (o_.max_outage_epochs + 0.5) * interval_s_) {
+      ResetAmb(prn);
+      if (st_) ++st_->slips_outage;
     }
     if (tr.have_prev && r.has_doppler && tr.prev_has_doppler) {
       const double dt = static_cast<double>(rov.t - tr.prev_t) * 1e-9;
@@ -485,6 +495,15 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   RtkRunStats local;
   RtkRunStats* st = stats ? stats : &local;
   RtkEngine engine(nav, base_r_e_m, options, st);
+  {
+    std::vector<double> d;
+    for (size_t k = 1; k < rover.epochs.size() && k <= 200; ++k)
+      d.push_back(static_cast<double>(rover.epochs[k].t - rover.epochs[k - 1].t) * 1e-9);
+    if (!d.empty()) {
+      std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+      engine.set_interval(d[d.size() / 2]);
+    }
+  }
   std::vector<PvtSolution> out;
   out.reserve(rover.epochs.size());
   for (const ObsEpoch& e : rover.epochs) {
