@@ -274,8 +274,9 @@ Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::Matri
   // Most precise first; drop from the back.
   std::stable_sort(idx.begin(), idx.end(), [&](int x, int y) { return q(x, x) < q(y, y); });
   const int min_n = std::max(1, options.min_ambiguities);
+  const int min_sub = std::max(min_n, options.min_partial_ambiguities);
   bool first = true;
-  while (static_cast<int>(idx.size()) >= min_n) {
+  while (static_cast<int>(idx.size()) >= (first ? min_n : min_sub)) {
     std::vector<int> sub = idx;
     std::sort(sub.begin(), sub.end());
     const int k = static_cast<int>(sub.size());

@@ -423,6 +423,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   PartialFixOptions pf;
   pf.min_ratio = o_.min_ratio;
   pf.min_ambiguities = o_.partial_fix ? o_.min_fix_ambiguities : na;
+  pf.min_partial_ambiguities = o_.min_partial_ambiguities;
   pf.method = o_.par_method;
   pf.partial_min_ratio = o_.partial_min_ratio;
   pf.min_success_rate = o_.par_success_rate;
@@ -439,6 +440,13 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   const Eigen::MatrixXd& f = fix->f;
   const int nf = static_cast<int>(f.rows());
   const Eigen::MatrixXd qs = f * qa * f.transpose();
+  // Few ambiguities (redundancy 1 or 2): only when they had converged already (held), never
+  // from fresh floats.
+  if (nf < o_.min_partial_ambiguities &&
+      qs.diagonal().maxCoeff() > o_.small_fix_max_sigma_cycles * o_.small_fix_max_sigma_cycles) {
+    if (st_) ++st_->fixes_refused;
+    return sol;
+  }
   const Eigen::MatrixXd qps = qpa * f.transpose();
   Eigen::LLT<Eigen::MatrixXd> llt(qs);
   if (llt.info() != Eigen::Success) return sol;

@@ -57,6 +57,9 @@ struct PartialFixOptions {
   // fewer ambiguities the ratio test discriminates less.
   double partial_min_ratio = 0;
   int min_ambiguities = 4;  // fewer fixed than this: no fix
+  // kDropLeastPrecise: a partial subset keeps at least this many (0: min_ambiguities); the full
+  // set needs only min_ambiguities.
+  int min_partial_ambiguities = 0;
   double max_ratio_cap = 999.9;
 };
 struct PartialFixResult {

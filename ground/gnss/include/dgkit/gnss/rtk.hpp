@@ -31,6 +31,11 @@ struct RtkOptions {
   double min_ratio = 3.0;       // ratio test threshold
   bool partial_fix = true;      // drop the least precise ambiguities until the ratio passes
   int min_fix_ambiguities = 4;  // fewer DD ambiguities: no fix
+  // Partial fixing stops above this, and a fix of fewer ambiguities is accepted only when their
+  // float sigma is below small_fix_max_sigma_cycles (already held): fixes of 4 fresh DD
+  // ambiguities were wrong on dgsim's one-hour flight.
+  int min_partial_ambiguities = 5;
+  double small_fix_max_sigma_cycles = 0.05;
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
   double partial_min_ratio = 0;     // kDropLeastPrecise: ratio a subset must pass (0: min_ratio)
