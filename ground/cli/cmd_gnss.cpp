@@ -49,6 +49,7 @@ struct GnssArgs {
   std::string par = "drop";
   double par_success = 0.999;
   double par_ratio = 0;
+  double humidity = 0.7;
 };
 
 // "X,Y,Z" in metres.
@@ -152,6 +153,7 @@ int RunGnss(const GnssArgs& a) {
                                    : gnss::PartialFixMethod::kDropLeastPrecise;
     ro.par_success_rate = a.par_success;
     ro.partial_min_ratio = a.par_ratio;
+    ro.tropo_rel_humidity = a.humidity;
     ro.spp = o;
     sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
     stats.epochs = rtk_stats.epochs;
@@ -204,6 +206,7 @@ int RunGnss(const GnssArgs& a) {
       j["options"]["par"] = a.par;
       j["options"]["par_success"] = a.par_success;
       j["options"]["par_ratio"] = a.par_ratio;
+      j["options"]["humidity"] = a.humidity;
       j["rtk"] = {
           {"epochs", rtk_stats.epochs},
           {"fixed", rtk_stats.fixed},
@@ -287,6 +290,10 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"drop", "zsr"}));
   cmd->add_option("--par-success", a->par_success, "zsr: minimum success rate (default 0.999)")
       ->check(CLI::Range(0.5, 1.0));
+  cmd->add_option("--humidity", a->humidity,
+                  "differential modes: relative humidity of the troposphere model (default 0.7; "
+                  "0 = hydrostatic only, as RTKLIB)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--par-ratio", a->par_ratio,
                   "drop: ratio a partial subset must pass (default: the --ratio threshold)")
       ->check(CLI::Range(0.0, 1000.0));

@@ -167,6 +167,21 @@ TEST(GnssRtk, GeonetInstantaneousFixesHaveNoWrongFix) {
   EXPECT_EQ(wrong, 0);
   EXPECT_LT((mean - rtk_mean).norm(), 0.01);
   EXPECT_GE(n, 0.25 * static_cast<double>(sols.size()));
+
+  // With RTKLIB's troposphere of the relative mode (hydrostatic only).
+  o.tropo_rel_humidity = 0;
+  const auto dry = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o);
+  int nd = 0;
+  const Eigen::Vector3d mean_dry = FixedMean(dry, &nd);
+  int wrong_dry = 0;
+  for (const auto& x : dry)
+    if (x.quality == SolutionQuality::kFix && (x.r_e_m - mean_dry).norm() > 0.05) ++wrong_dry;
+  std::printf(
+      "instantaneous L1, hydrostatic troposphere only: %d of %zu fixed (%.1f %%), %d "
+      "wrong\n",
+      nd, dry.size(), 100.0 * nd / dry.size(), wrong_dry);
+  EXPECT_EQ(wrong_dry, 0);
+  EXPECT_GE(nd, n);
 }
 
 TEST(GnssRtk, GeonetStaticAndDgps) {

@@ -50,16 +50,18 @@ struct ZeroDiff {
   int iode = -1;
 };
 
-MeasurementModelOptions DiffModelOptions() {
+MeasurementModelOptions DiffModelOptions(double rel_humidity) {
   MeasurementModelOptions m;
   m.iono = IonoModel::kOff;  // cancels over a short baseline
   m.tropo = TropoModel::kSaastamoinen;
   m.elevation_mask_rad = -1.6;
+  m.rel_humidity = rel_humidity;
   return m;
 }
 
 ZeroDiff ComputeZeroDiff(const NavStore& nav, const SatObs& so, GpsTime t_tag,
-                         const Eigen::Vector3d& r_e_m, int iode, bool want_health) {
+                         const Eigen::Vector3d& r_e_m, int iode, bool want_health,
+                         const MeasurementModelOptions& model_options) {
   ZeroDiff z;
   if (so.sat.sys != System::kGps) return z;
   const SignalObs* s = so.FirstWithPr('1');
@@ -67,8 +69,8 @@ ZeroDiff ComputeZeroDiff(const NavStore& nav, const SatObs& so, GpsTime t_tag,
   auto tx = SatelliteAtTransmit(nav, so.sat, t_tag, s->pr_m, iode);
   if (!tx) return z;
   if (want_health && tx->state.health != 0) return z;
-  static const MeasurementModelOptions kOpt = DiffModelOptions();
-  const SatModel m = ComputeSatModel(*tx, t_tag, r_e_m, nav, s->has_cn0() ? s->cn0_dbhz : 0, kOpt);
+  const SatModel m =
+      ComputeSatModel(*tx, t_tag, r_e_m, nav, s->has_cn0() ? s->cn0_dbhz : 0, model_options);
   const double model = m.range_m - m.sat_clock_m + m.tropo_m;
   z.ok = true;
   z.code_m = s->pr_m - model;
@@ -100,7 +102,7 @@ class RtkEngine {
  public:
   RtkEngine(const NavStore& nav, const Eigen::Vector3d& base_r, const RtkOptions& o,
             RtkRunStats* st)
-      : nav_(nav), base_r_(base_r), o_(o), st_(st) {
+      : nav_(nav), base_r_(base_r), o_(o), st_(st), model_(DiffModelOptions(o.tropo_rel_humidity)) {
     x_.setZero(kNumState);
     p_.setZero(kNumState, kNumState);
   }
@@ -151,6 +153,7 @@ class RtkEngine {
   Eigen::Vector3d base_r_;
   const RtkOptions& o_;
   RtkRunStats* st_;
+  MeasurementModelOptions model_;
   Eigen::VectorXd x_;
   Eigen::MatrixXd p_;
   bool pos_init_ = false;
@@ -193,7 +196,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   const Eigen::Vector3d r_lin = x_.head<3>();  // the residuals' linearisation point
   for (const SatObs& so : rov.sats) {
     if (so.sat.sys != System::kGps || !so.sat.valid()) continue;
-    rz[so.sat.prn] = ComputeZeroDiff(nav_, so, rov.t, x_.head<3>(), -1, true);
+    rz[so.sat.prn] = ComputeZeroDiff(nav_, so, rov.t, x_.head<3>(), -1, true, model_);
   }
   if (new_base) {
     base_zd_ = {};
@@ -207,7 +210,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     if (!b.ok || b.iode != r.iode) {
       const SatObs* bo = base->Find(SatId{System::kGps, static_cast<uint8_t>(prn)});
       if (!bo) continue;
-      b = ComputeZeroDiff(nav_, *bo, base->t, base_r_, r.iode, false);
+      b = ComputeZeroDiff(nav_, *bo, base->t, base_r_, r.iode, false, model_);
       if (!b.ok) continue;
     }
     sats.push_back(prn);

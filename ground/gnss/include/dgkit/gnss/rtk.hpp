@@ -52,7 +52,11 @@ struct RtkOptions {
   double doppler_slip_cycles = 2.0;       // |delta phase - mean Doppler * dt| (common part removed)
   double innovation_gate_sigma = 6.0;     // phase innovation jump test (normalised)
   double max_fixed_residual_sigma = 4.0;  // a fix whose DD phase residual exceeds this is refused
-  SppOptions spp;                         // for the rover's single point solution
+  // Relative humidity of the standard atmosphere of the troposphere model at both receivers
+  // (Saastamoinen + Niell). 0 = hydrostatic only, as RTKLIB's relative mode; 0.7 models the wet
+  // delay difference of an aircraft hundreds of metres above its base.
+  double tropo_rel_humidity = 0.7;
+  SppOptions spp;  // for the rover's single point solution
 };
 
 struct RtkRunStats {
