@@ -192,5 +192,51 @@ TEST(GnssLambda, RatioAndPartialFixing) {
   EXPECT_FALSE(none->fixed);
 }
 
+TEST(GnssLambda, PartialFixingKeepsTheMinimumSubsetSize) {
+  // Three precise ambiguities near integers, two hopeless ones: a subset of 3 would pass, but
+  // partial subsets must keep 4 (the full set of 5 is tried first).
+  Eigen::MatrixXd q = Eigen::MatrixXd::Identity(5, 5) * 0.001;
+  q(3, 3) = q(4, 4) = 4.0;
+  Eigen::VectorXd a(5);
+  a << 3.01, -7.02, 12.0, 0.5, 0.5;
+  PartialFixOptions o;
+  o.min_ambiguities = 3;
+  auto p3 = PartialFix(a, q, o);
+  ASSERT_TRUE(p3.ok());
+  EXPECT_TRUE(p3->fixed);
+  EXPECT_EQ(p3->indices, (std::vector<int>{0, 1, 2}));
+  // f selects the fixed ambiguities: f a_int = values.
+  ASSERT_EQ(p3->f.rows(), 3);
+  EXPECT_EQ(p3->f * Eigen::VectorXd(a.array().round()), p3->values);
+  o.min_partial_ambiguities = 4;
+  auto p4 = PartialFix(a, q, o);
+  ASSERT_TRUE(p4.ok());
+  EXPECT_FALSE(p4->fixed);
+}
+
+TEST(GnssLambda, DecorrelatedPartialFixingBySuccessRate) {
+  // A strongly correlated pair (precise difference, imprecise sum) plus a hopeless third: the
+  // full set fails; the decorrelated subset (the difference) has a high success rate and fixes.
+  Eigen::Matrix3d q;
+  q << 2.0, 1.999, 0, 1.999, 2.0, 0, 0, 0, 9.0;
+  Eigen::Vector3d a(10.3, 7.3, 0.5);  // a0 - a1 = 3.0 exactly
+  PartialFixOptions o;
+  o.method = PartialFixMethod::kDecorrelatedSuccessRate;
+  o.min_ambiguities = 1;
+  auto p = PartialFix(a, q, o);
+  ASSERT_TRUE(p.ok()) << p.message();
+  ASSERT_TRUE(p->fixed);
+  EXPECT_LT(p->f.rows(), 3);
+  // Every fixed combination is an integer row, and the fixed values are integers consistent with
+  // a0 - a1 = 3 when that combination is among them.
+  for (int r = 0; r < p->f.rows(); ++r) {
+    EXPECT_LT((p->f.row(r) - p->f.row(r).array().round().matrix()).norm(), 1e-12);
+    EXPECT_EQ(p->values[r], std::round(p->values[r]));
+    if (std::abs(p->f(r, 2)) < 0.5 && std::abs(p->f(r, 0) + p->f(r, 1)) < 0.5) {
+      EXPECT_EQ(p->values[r], 3.0 * p->f(r, 0));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dgkit::gnss
