@@ -62,6 +62,7 @@ Result<RunResult> RunLogger(LoggerRun run, hal::Clock* clock, const std::atomic<
   result.writer = p.StopAndJoin();
   result.status = p.status();
   result.run_directory = p.run_directory();
+  result.drivers = std::move(run.drivers);
   return result;
 }
 

@@ -104,8 +104,11 @@ struct Rig {
     run.pipeline.capture_watermark = true;
     run.pipeline.writer_idle_ns = 50'000'000;
     run.pipeline.min_free_bytes = 0;
-    return RunLogger(std::move(run), &clock, stop);
+    auto r = RunLogger(std::move(run), &clock, stop);
+    if (r.ok()) kept = std::move(r->drivers);  // `driver` stays valid
+    return r;
   }
+  std::vector<std::unique_ptr<Driver>> kept;
   hal::VirtualClock clock;
   hal::Adis16488Emulator spi;
   hal::SimEdgeEvents dr;

@@ -32,6 +32,8 @@ struct RunResult {
   Status writer;          // the first writer error (ok when the log closed cleanly)
   PipelineStatus status;  // at the end
   std::string run_directory;
+  // The drivers, handed back after their threads ended (their counters stay readable).
+  std::vector<std::unique_ptr<Driver>> drivers;
 };
 
 // `on_started` runs once the pipeline and the drivers' threads are running (status socket,

@@ -37,6 +37,9 @@ int UraIndex(double ura_m) {
 class Packer {
  public:
   void Put(int64_t value, int bits) {
+    // A field wider than 64 bits (a reserved block) is zeros above its low 64 bits; shifting a
+    // 64-bit word by 64 or more would be undefined.
+    for (; bits > 64; --bits) bits_.push_back(0);
     uint64_t u = static_cast<uint64_t>(value) & ((bits == 64) ? ~0ULL : ((1ULL << bits) - 1));
     for (int i = bits - 1; i >= 0; --i) bits_.push_back(static_cast<uint8_t>((u >> i) & 1));
   }
