@@ -21,8 +21,8 @@ struct GpsEphemeris {
   double tgd_s = 0;   // L1-L2 group delay differential T_GD
   int iodc = 0;       // 10 bits
   int ura_index = 0;  // 4 bits; ura_m is the nominal value of that index
-  double ura_m = 0;  // as broadcast (nominal of the index) or as read from a file
-  int health = 0;  // 6 bits of subframe 1 (0 = all signals OK)
+  double ura_m = 0;   // as broadcast (nominal of the index) or as read from a file
+  int health = 0;     // 6 bits of subframe 1 (0 = all signals OK)
   int codes_on_l2 = 0;
   int l2p_data_flag = 0;
   // Orbit (subframes 2-3).
