@@ -5,7 +5,8 @@
 #   2. dglogd replays the device streams through the logger's drivers and writer on the simulated
 #      HAL (hardware in the loop) into a dgkit log; dgkit info summarizes the log;
 #   3. dgkit rinex turns the log's u-blox stream into RINEX 3.04; dgkit gnss computes a single
-#      point solution; RTKLIB's rnx2rtkp (the peer) an L1 kinematic one against the base;
+#      point solution and an L1 kinematic RTK one against the simulated base, and RTKLIB's
+#      rnx2rtkp (the peer) the same;
 #   4. dgkit inspects a real u-blox L1 raw capture (RTKLIB's test data in ../shared/data).
 # Later issues grow this into flight -> log -> POS -> calibration -> DG. Output goes to out/demo/.
 set -euo pipefail
@@ -32,11 +33,12 @@ obs=$(ls "$out"/rinex/*.obs | head -n 1)
 nav=$(ls "$out"/rinex/*.nav | head -n 1)
 if "$bin/ground/dgkit" gnss --help >/dev/null 2>&1; then
   echo "== dgkit gnss: single point solution of the rover -> $out/single.pos"
-  "$bin/ground/dgkit" gnss --mode single --rover "$obs" --nav "$nav" -o "$out/single.pos" \
+  "$bin/ground/dgkit" gnss --mode single --rover "$obs" --nav "$nav" "$out/sim/base/base.nav" \
+    -o "$out/single.pos" \
     --json "$out/single.json"
-  cat "$out/single.json"; echo
+  grep -E '^  "(epochs|single|solutions)"' "$out/single.json" || true
 fi
-# RTKLIB, the peer, L1 kinematic against the simulated base at its known position.
+# The simulated base station's known position (ECEF), and RTKLIB's configuration for the peer run.
 base=$(sed -n 's/^r_e_m = \[\(.*\)\]/\1/p' "$out/sim/truth/gnss.toml" | head -n 1 | tr -d ' ')
 cat > "$out/rtk.conf" <<CONF
 pos1-posmode=kinematic
@@ -51,7 +53,12 @@ ant2-pos2=$(echo "$base" | cut -d, -f2)
 ant2-pos3=$(echo "$base" | cut -d, -f3)
 out-solformat=xyz
 CONF
-echo "== rnx2rtkp (RTKLIB): L1 kinematic against the base -> $out/rtklib-kinematic.pos"
+echo "== dgkit gnss: L1 kinematic RTK against the base -> $out/kinematic.pos"
+"$bin/ground/dgkit" gnss --mode kinematic --rover "$obs" --base "$out/sim/base/base.obs" \
+  --base-pos "$base" --nav "$out/sim/base/base.nav" -o "$out/kinematic.pos" \
+  --json "$out/kinematic.json"
+grep -E '^  "(epochs|fixed|float|single|mean_ratio)"' "$out/kinematic.json" || true
+echo "== rnx2rtkp (RTKLIB, the peer): the same -> $out/rtklib-kinematic.pos"
 rnx2rtkp -k "$out/rtk.conf" -o "$out/rtklib-kinematic.pos" "$obs" "$out/sim/base/base.obs" \
   "$out/sim/base/base.nav" 2>/dev/null
 # Columns of the xyz layout: date, time, x, y, z, Q (1 = fixed), ...
