@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-# dgkit_add_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit|integration|realdata|slow)
+# dgkit_add_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit|integration|realdata|slow ...)
 # Builds one GoogleTest executable and registers each TEST with CTest under the labels.
 # Tests find the real data through DGKIT_DATA_DIR and the source tree through DGKIT_SOURCE_DIR.
 function(dgkit_add_test)
@@ -14,8 +14,17 @@ function(dgkit_add_test)
                                                DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                DGKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+  gtest_discover_tests(${T_NAME} TEST_LIST ${T_NAME}_TESTS PROPERTIES TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
+  # The labels are set by a script that CTest runs after the discovered tests are defined:
+  # gtest_discover_tests would split a list of several labels into separate arguments and keep
+  # only the first.
+  set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake)
+  file(WRITE ${labels_script}
+       "foreach(test IN LISTS ${T_NAME}_TESTS)\n"
+       "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${T_LABELS}\")\n"
+       "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
 dgkit_add_test(NAME common_time_test SOURCES common/time_test.cpp LIBS dgkit::common LABELS unit)
