@@ -9,10 +9,10 @@
 // timeout)). Nothing is lost to scheduling: a replay gives the same records on any machine.
 #pragma once
 
+#include <array>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <array>
 #include <map>
 #include <memory>
 #include <mutex>
