@@ -15,6 +15,7 @@
 
 #include "dgkit/hal/real.hpp"
 #include "dgkit/hal/ublox_emulator.hpp"
+#include "termios_speed.hpp"
 #include "ublox_boundary.hpp"
 
 namespace dgkit::hal {
@@ -24,50 +25,6 @@ namespace {
 constexpr int kCmdUnplug = 1;
 constexpr int kCmdReplug = 2;
 constexpr int64_t kMaxPollNs = 50'000'000;
-
-uint32_t BaudOf(speed_t s) {
-  switch (s) {
-    case B9600:
-      return 9600;
-    case B19200:
-      return 19200;
-    case B38400:
-      return 38400;
-    case B57600:
-      return 57600;
-    case B115200:
-      return 115200;
-    case B230400:
-      return 230400;
-    case B460800:
-      return 460800;
-    case B921600:
-      return 921600;
-    default:
-      return 0;
-  }
-}
-
-speed_t SpeedOf(uint32_t baud) {
-  switch (baud) {
-    case 19200:
-      return B19200;
-    case 38400:
-      return B38400;
-    case 57600:
-      return B57600;
-    case 115200:
-      return B115200;
-    case 230400:
-      return B230400;
-    case 460800:
-      return B460800;
-    case 921600:
-      return B921600;
-    default:
-      return B9600;
-  }
-}
 
 Status Errno(const std::string& what) {
   return Status::Error("ublox pty emulator: " + what + ": " + std::strerror(errno));
@@ -162,7 +119,8 @@ Status PtyUbloxDevice::OpenPty() {
   ::tcgetattr(sl, &tio);
   ::cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD;
-  const speed_t sp = SpeedOf(emulator_.BaudAt(MonotonicNow()));
+  const speed_t wanted = internal::SpeedConstant(emulator_.BaudAt(MonotonicNow()));
+  const speed_t sp = wanted == B0 ? B9600 : wanted;
   ::cfsetispeed(&tio, sp);
   ::cfsetospeed(&tio, sp);
   ::tcsetattr(sl, TCSANOW, &tio);
@@ -224,7 +182,7 @@ void PtyUbloxDevice::Loop() {
   auto host_baud = [&]() -> uint32_t {
     termios tio{};
     if (s.slave < 0 || ::tcgetattr(s.slave, &tio) != 0) return 0;
-    return BaudOf(::cfgetospeed(&tio));
+    return internal::BaudOfSpeed(::cfgetospeed(&tio));
   };
   // Writes everything or counts the chunk lost (the slave's queue is full: nobody reads).
   auto write_all = [&](std::span<const uint8_t> data) {
