@@ -50,6 +50,7 @@ struct GnssArgs {
   double par_success = 0.999;
   double par_ratio = 0;
   double humidity = 0.7;
+  double base_smoothing_s = 100.0;
 };
 
 // "X,Y,Z" in metres.
@@ -154,6 +155,7 @@ int RunGnss(const GnssArgs& a) {
     ro.par_success_rate = a.par_success;
     ro.partial_min_ratio = a.par_ratio;
     ro.tropo_rel_humidity = a.humidity;
+    ro.base_code_smoothing_s = a.base_smoothing_s;
     ro.spp = o;
     sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
     stats.epochs = rtk_stats.epochs;
@@ -207,6 +209,7 @@ int RunGnss(const GnssArgs& a) {
       j["options"]["par_success"] = a.par_success;
       j["options"]["par_ratio"] = a.par_ratio;
       j["options"]["humidity"] = a.humidity;
+      j["options"]["base_smoothing_s"] = a.base_smoothing_s;
       j["rtk"] = {
           {"epochs", rtk_stats.epochs},
           {"fixed", rtk_stats.fixed},
@@ -219,6 +222,8 @@ int RunGnss(const GnssArgs& a) {
           {"slips_jump", rtk_stats.slips_jump},
           {"slips_outage", rtk_stats.slips_outage},
           {"fixes_refused", rtk_stats.fixes_refused},
+          {"base_code_smoothed", rtk_stats.base_code_smoothed},
+          {"base_smoothing_restarts", rtk_stats.base_smoothing_restarts},
           {"fix_rate", rtk_stats.epochs ? static_cast<double>(rtk_stats.fixed) /
                                               static_cast<double>(rtk_stats.epochs)
                                         : 0.0},
@@ -290,6 +295,10 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"drop", "zsr"}));
   cmd->add_option("--par-success", a->par_success, "zsr: minimum success rate (default 0.999)")
       ->check(CLI::Range(0.5, 1.0));
+  cmd->add_option("--base-smoothing", a->base_smoothing_s,
+                  "differential modes: time constant (s) of the divergence-free smoothing of the "
+                  "base's L1 code, applied when the base has L2 phase (default 100; 0 = off)")
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--humidity", a->humidity,
                   "differential modes: relative humidity of the troposphere model (default 0.7; "
                   "0 = hydrostatic only, as RTKLIB)")

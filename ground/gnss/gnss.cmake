@@ -12,6 +12,7 @@ add_library(dgkit_gnss STATIC
   ${DGKIT_GNSS_DIR}/src/spp.cpp
   ${DGKIT_GNSS_DIR}/src/solution_io.cpp
   ${DGKIT_GNSS_DIR}/src/lambda.cpp
+  ${DGKIT_GNSS_DIR}/src/smoothing.cpp
   ${DGKIT_GNSS_DIR}/src/rtk.cpp)
 add_library(dgkit::gnss ALIAS dgkit_gnss)
 target_include_directories(dgkit_gnss PUBLIC ${DGKIT_GNSS_DIR}/include)

@@ -310,6 +310,35 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
   EXPECT_EQ(j["fixed"], 114);
   EXPECT_GE(j["mean_ratio"].get<double>(), 3.0);
   EXPECT_EQ(j["base"], base);
+  EXPECT_EQ(j["options"]["base_smoothing_s"], 100.0);
+  EXPECT_GT(j["rtk"]["base_code_smoothed"].get<int>(), 1000);  // the GEONET base has L2 phase
+}
+
+// Instantaneous AR from the command line, the base smoothed (default) and raw (--base-smoothing 0):
+// the figures of rtk_test.cpp, docs/gnss.md.
+TEST(GnssCli, InstantaneousOnGeonetWithAndWithoutBaseSmoothing) {
+  REQUIRE_FILE(kRover);
+  const std::string base = kData + "/gnss/geonet-rtk/30400920.05o";
+  const std::string nav = kData + "/gnss/geonet-rtk/30400920.05n";
+  REQUIRE_FILE(base);
+  const std::string dir = gnss_test::TestDir("cli_gnss_inst");
+  auto run = [&](const std::string& smoothing) {
+    return RunCommand(
+        DgkitBinary(),
+        {"gnss", "--mode", "kinematic", "--instantaneous", "--rover", kRover, "--base", base,
+         "--base-pos", "-3978241.958,3382840.234,3649900.853", "--nav", nav, "--base-smoothing",
+         smoothing, "-o", dir + "/i.pos", "--json", dir + "/i.json"});
+  };
+  auto r = run("100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, dir + "/i.pos: 120 epochs: 38 fixed, 77 float, 0 dgps, 0 single (kinematic)\n");
+  r = run("0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, dir + "/i.pos: 120 epochs: 31 fixed, 84 float, 0 dgps, 0 single (kinematic)\n");
+  auto j = nlohmann::json::parse(*gnss_test::ReadText(dir + "/i.json"));
+  EXPECT_EQ(j["rtk"]["base_code_smoothed"], 0);
+  r = run("-1");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
 }  // namespace

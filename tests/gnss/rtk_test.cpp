@@ -146,42 +146,89 @@ TEST(GnssRtk, GeonetKinematicL1TenDegreeMaskAgreesWithRnx2rtkp) {
   EXPECT_LT(rms, 0.01);
 }
 
-TEST(GnssRtk, GeonetInstantaneousFixesHaveNoWrongFix) {
-  REQUIRE_GEONET();
-  RtkOptions o;
+// Fixed epochs of an instantaneous run, and how many are more than 5 cm from their mean.
+struct InstantaneousResult {
+  int fixed = 0, wrong = 0;
+  size_t epochs = 0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+};
+InstantaneousResult RunInstantaneous(const Geonet& g, RtkOptions o, RtkRunStats* st = nullptr) {
   o.instantaneous = true;
   o.partial_fix = false;  // single-epoch partial fixing gives wrong fixes here (docs/gnss.md)
-  RtkRunStats st;
-  const auto sols = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o, &st);
-  int n = 0;
-  const Eigen::Vector3d mean = FixedMean(sols, &n);
-  int wrong = 0;
+  const auto sols = SolveRtkAll(g.rover, g.base, kBasePos, g.nav, o, st);
+  InstantaneousResult r;
+  r.epochs = sols.size();
+  r.mean = FixedMean(sols, &r.fixed);
   for (const auto& x : sols)
-    if (x.quality == SolutionQuality::kFix && (x.r_e_m - mean).norm() > 0.05) ++wrong;
+    if (x.quality == SolutionQuality::kFix && (x.r_e_m - r.mean).norm() > 0.05) ++r.wrong;
+  return r;
+}
+
+// rnx2rtkp -i (instantaneous AR, L1) with this mask: its fixed epoch count, or -1 without it.
+int Rnx2rtkpInstantaneousFixed(int mask_deg) {
+  if (!gnss_test::HaveTool("rnx2rtkp")) return -1;
+  const std::string dir = gnss_test::TestDir("rtk_geonet_inst");
+  const std::string out = dir + "/inst" + std::to_string(mask_deg) + ".pos";
+  const std::string cmd = "rnx2rtkp -p 2 -f 1 -e -i -m " + std::to_string(mask_deg) + " -r " +
+                          std::to_string(kBasePos.x()) + " " + std::to_string(kBasePos.y()) + " " +
+                          std::to_string(kBasePos.z()) + " -o " + out + " " + kRover + " " + kBase +
+                          " " + kNav + " 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) return -1;
+  auto ref = ReadPos(out);
+  if (!ref.ok()) return -1;
+  int n = 0;
+  for (const auto& p : *ref) n += p.q == 1;
+  return n;
+}
+
+// Instantaneous AR (issue 5): more epochs fixed than rnx2rtkp -i (32 of 115 at 15 deg, data
+// README), none wrong. The base (GEONET, dual frequency) has its L1 code smoothed divergence-free
+// (docs/gnss.md, "Base code smoothing"); the rover stays single-epoch L1.
+TEST(GnssRtk, GeonetInstantaneousFixesMoreThanRtklibWithNoWrongFix) {
+  REQUIRE_GEONET();
   // The kinematic solution's fixed mean (rnx2rtkp's, data README) as an independent truth.
   const Eigen::Vector3d rtk_mean(-3976219.1883, 3382371.6062, 3652511.1455);
-  std::printf(
-      "instantaneous L1: %d of %zu fixed (%.1f %%; rnx2rtkp -i 27.8 %%), %d wrong "
-      "(> 5 cm from the mean), mean %.4f m from the kinematic mean\n",
-      n, sols.size(), 100.0 * n / sols.size(), wrong, (mean - rtk_mean).norm());
-  EXPECT_EQ(wrong, 0);
-  EXPECT_LT((mean - rtk_mean).norm(), 0.01);
-  EXPECT_GE(n, 0.25 * static_cast<double>(sols.size()));
+  for (const int mask_deg : {15, 10}) {
+    RtkOptions o;
+    o.elevation_mask_rad = mask_deg * kDeg;
+    o.spp.elevation_mask_rad = mask_deg * kDeg;
+    RtkRunStats st;
+    const InstantaneousResult r = RunInstantaneous(*geo, o, &st);
+    int peer = Rnx2rtkpInstantaneousFixed(mask_deg);
+    if (peer < 0 && mask_deg == 15) peer = 32;  // the data README's figure
+    std::printf(
+        "instantaneous L1, %d deg: %d of %zu fixed (%.1f %%; rnx2rtkp -i %d), %d wrong (> 5 cm "
+        "from the mean), mean %.4f m from the kinematic mean; %llu base codes smoothed\n",
+        mask_deg, r.fixed, r.epochs, 100.0 * r.fixed / static_cast<double>(r.epochs), peer, r.wrong,
+        (r.mean - rtk_mean).norm(), static_cast<unsigned long long>(st.base_code_smoothed));
+    EXPECT_EQ(r.wrong, 0) << mask_deg;
+    EXPECT_LT((r.mean - rtk_mean).norm(), 0.01) << mask_deg;
+    EXPECT_GT(st.base_code_smoothed, 1000u) << mask_deg;
+    if (peer >= 0) {
+      EXPECT_GT(r.fixed, peer) << mask_deg;
+    }
+  }
+}
 
-  // With RTKLIB's troposphere of the relative mode (hydrostatic only).
+// Without the base smoothing: RTKLIB's information, RTKLIB's result (31-32 of 115), none wrong;
+// with RTKLIB's troposphere (hydrostatic only) at least as many.
+TEST(GnssRtk, GeonetInstantaneousRawBaseHasNoWrongFix) {
+  REQUIRE_GEONET();
+  RtkOptions o;
+  o.base_code_smoothing_s = 0;
+  RtkRunStats st;
+  const InstantaneousResult r = RunInstantaneous(*geo, o, &st);
   o.tropo_rel_humidity = 0;
-  const auto dry = SolveRtkAll(geo->rover, geo->base, kBasePos, geo->nav, o);
-  int nd = 0;
-  const Eigen::Vector3d mean_dry = FixedMean(dry, &nd);
-  int wrong_dry = 0;
-  for (const auto& x : dry)
-    if (x.quality == SolutionQuality::kFix && (x.r_e_m - mean_dry).norm() > 0.05) ++wrong_dry;
+  const InstantaneousResult dry = RunInstantaneous(*geo, o);
   std::printf(
-      "instantaneous L1, hydrostatic troposphere only: %d of %zu fixed (%.1f %%), %d "
-      "wrong\n",
-      nd, dry.size(), 100.0 * nd / dry.size(), wrong_dry);
-  EXPECT_EQ(wrong_dry, 0);
-  EXPECT_GE(nd, n);
+      "instantaneous L1, raw base: %d of %zu fixed, %d wrong; hydrostatic troposphere "
+      "only: %d fixed, %d wrong\n",
+      r.fixed, r.epochs, r.wrong, dry.fixed, dry.wrong);
+  EXPECT_EQ(st.base_code_smoothed, 0u);
+  EXPECT_EQ(r.wrong, 0);
+  EXPECT_EQ(dry.wrong, 0);
+  EXPECT_GE(r.fixed, 0.25 * static_cast<double>(r.epochs));
+  EXPECT_GE(dry.fixed, r.fixed);
 }
 
 TEST(GnssRtk, GeonetStaticAndDgps) {

@@ -1,6 +1,8 @@
 // Observation data helpers (docs/gnss.md, "Observations").
 #include "dgkit/gnss/obs.hpp"
 
+#include <utility>
+
 #include "dgkit/gnss/constants.hpp"
 
 namespace dgkit::gnss {
@@ -72,6 +74,10 @@ const SignalObs* SatObs::FirstWithPr(char band) const {
     if (signals[i].band == band && signals[i].has_pr()) return &signals[i];
   }
   return nullptr;
+}
+
+SignalObs* SatObs::FirstWithPr(char band) {
+  return const_cast<SignalObs*>(std::as_const(*this).FirstWithPr(band));
 }
 
 const SatObs* ObsEpoch::Find(SatId sat) const {

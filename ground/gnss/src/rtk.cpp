@@ -9,6 +9,7 @@
 
 #include "dgkit/gnss/constants.hpp"
 #include "dgkit/gnss/lambda.hpp"
+#include "dgkit/gnss/smoothing.hpp"
 
 namespace dgkit::gnss {
 
@@ -505,6 +506,17 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
                                      const RtkOptions& options, RtkRunStats* stats) {
   RtkRunStats local;
   RtkRunStats* st = stats ? stats : &local;
+  // A dual-frequency base: its L1 code smoothed (docs/gnss.md, "Base code smoothing").
+  std::optional<ObsData> smoothed_base;
+  if (options.base_code_smoothing_s > 0 && HasGpsL1L2Phase(base)) {
+    smoothed_base = base;
+    CodeSmoothingOptions so;
+    so.time_constant_s = options.base_code_smoothing_s;
+    const CodeSmoothingStats ss = SmoothL1CodeDivergenceFree(&*smoothed_base, so);
+    st->base_code_smoothed = ss.smoothed;
+    st->base_smoothing_restarts = ss.restarts;
+  }
+  const ObsData& base_used = smoothed_base ? *smoothed_base : base;
   RtkEngine engine(nav, base_r_e_m, options, st);
   {
     std::vector<double> d;
@@ -519,9 +531,9 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   out.reserve(rover.epochs.size());
   for (const ObsEpoch& e : rover.epochs) {
     ++st->epochs;
-    auto bi = NearestBaseEpoch(base.epochs, e.t, options.base_time_tolerance_s);
+    auto bi = NearestBaseEpoch(base_used.epochs, e.t, options.base_time_tolerance_s);
     if (!bi) ++st->no_base;
-    auto sol = engine.Process(e, bi ? &base.epochs[*bi] : nullptr, bi ? *bi : SIZE_MAX);
+    auto sol = engine.Process(e, bi ? &base_used.epochs[*bi] : nullptr, bi ? *bi : SIZE_MAX);
     if (!sol) continue;
     ++st->solutions;
     switch (sol->quality) {

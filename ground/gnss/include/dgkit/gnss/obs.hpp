@@ -73,6 +73,7 @@ struct SatObs {
   // store signals in the order of the file's observation types, so this is the file's first
   // code of the band ("C1C" before "C1W").
   const SignalObs* FirstWithPr(char band) const;
+  SignalObs* FirstWithPr(char band);
 };
 
 struct ObsEpoch {

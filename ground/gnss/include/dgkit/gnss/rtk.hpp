@@ -3,7 +3,8 @@
 // carrier against the highest satellite, an extended Kalman filter of the rover position and one
 // single-difference (rover - base) L1 ambiguity per satellite, cycle-slip detection (LLI flags,
 // Doppler vs phase, innovation jumps, outages), LAMBDA with the ratio test and partial fixing,
-// fix-and-hold, static and instantaneous (single-epoch) modes.
+// fix-and-hold, static and instantaneous (single-epoch) modes; divergence-free smoothing of a
+// dual-frequency base's L1 code.
 #pragma once
 
 #include <cstdint>
@@ -56,6 +57,9 @@ struct RtkOptions {
   // (Saastamoinen + Niell). 0 = hydrostatic only, as RTKLIB's relative mode; 0.7 models the wet
   // delay difference of an aircraft hundreds of metres above its base.
   double tropo_rel_humidity = 0.7;
+  // A base with GPS L2 phase has its L1 code carrier-smoothed, divergence-free, with this time
+  // constant before differencing (smoothing.hpp); 0 = off. A single-frequency base is used raw.
+  double base_code_smoothing_s = 100.0;
   SppOptions spp;  // for the rover's single point solution
 };
 
@@ -65,8 +69,10 @@ struct RtkRunStats {
   uint64_t fixed = 0, float_ = 0, dgps = 0, single = 0;
   uint64_t no_base = 0;  // rover epochs without a base epoch within the tolerance
   uint64_t slips_lli = 0, slips_doppler = 0, slips_jump = 0, slips_outage = 0;
-  uint64_t fixes_refused = 0;  // ratio passed but the fixed residuals did not
-  double ratio_sum = 0;        // of the epochs with a ratio
+  uint64_t fixes_refused = 0;       // ratio passed but the fixed residuals did not
+  uint64_t base_code_smoothed = 0;  // base L1 codes replaced by smoothed values (0: not applied)
+  uint64_t base_smoothing_restarts = 0;
+  double ratio_sum = 0;  // of the epochs with a ratio
   uint64_t ratio_count = 0;
 };
 
