@@ -28,6 +28,7 @@ struct GnssArgs {
   std::vector<std::string> nav;
   std::string out;
   std::string json_path;
+  std::string csv_path;
   double elmask_deg = 15.0;
   std::string iono = "brdc";
   std::string tropo = "saas";
@@ -171,6 +172,12 @@ int RunGnss(const GnssArgs& a) {
     std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
     return kExitBadInput;
   }
+  if (!a.csv_path.empty()) {
+    if (Status st = gnss::WriteSolutionCsv(a.csv_path, sols); !st.ok()) {
+      std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
+      return kExitBadInput;
+    }
+  }
   if (!differential) {
     std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(), sols.size(),
                 static_cast<unsigned long long>(stats.epochs));
@@ -259,6 +266,9 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--nav", a->nav, "RINEX navigation file(s) (GPS, RINEX 2 or 3)");
   cmd->add_option("-o,--output", a->out, "output .pos file")->required();
   cmd->add_option("--json", a->json_path, "write a JSON summary to this file");
+  cmd->add_option("--csv", a->csv_path,
+                  "also write the solutions as CSV (header row; ECEF, geodetic, ENU sigmas, Q, "
+                  "velocity)");
   cmd->add_option("--elmask", a->elmask_deg, "elevation mask in degrees (default 15)")
       ->check(CLI::Range(-90.0, 90.0));
   cmd->add_option("--iono", a->iono, "ionosphere: brdc (Klobuchar) or off")

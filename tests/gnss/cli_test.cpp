@@ -2,7 +2,9 @@
 // data, damaged input that is reported but not fatal, bad input (exit 1) and usage errors (exit 2).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -286,9 +288,10 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
   REQUIRE_FILE(base);
   const std::string dir = gnss_test::TestDir("cli_gnss_rtk");
   const auto r =
-      RunCommand(DgkitBinary(), {"gnss", "--mode", "kinematic", "--rover", kRover, "--base", base,
-                                 "--base-pos", "-3978241.958,3382840.234,3649900.853", "--nav", nav,
-                                 "--freq", "l1", "-o", dir + "/k.pos", "--json", dir + "/k.json"});
+      RunCommand(DgkitBinary(),
+                 {"gnss", "--mode", "kinematic", "--rover", kRover, "--base", base, "--base-pos",
+                  "-3978241.958,3382840.234,3649900.853", "--nav", nav, "--freq", "l1", "-o",
+                  dir + "/k.pos", "--json", dir + "/k.json", "--csv", dir + "/k.csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, dir + "/k.pos: 120 epochs: 114 fixed, 1 float, 0 dgps, 0 single (kinematic)\n");
   auto pos = dgkit::gnss::ReadPos(dir + "/k.pos");
@@ -311,6 +314,30 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
   EXPECT_GE(j["mean_ratio"].get<double>(), 3.0);
   EXPECT_EQ(j["base"], base);
   EXPECT_EQ(j["options"]["base_smoothing_s"], 100.0);
+  // The CSV holds the same solutions: 115 rows after the header, 114 with q = 1 near the mean.
+  const auto csv = gnss_test::ReadText(dir + "/k.csv");
+  ASSERT_TRUE(csv.has_value());
+  std::stringstream ss(*csv);
+  std::string line;
+  std::getline(ss, line);
+  EXPECT_EQ(line.rfind("gps_week,gps_tow_s,x_m,", 0), 0u) << line;
+  int rows = 0, fixed = 0;
+  while (std::getline(ss, line)) {
+    ++rows;
+    double week, tow, x, y, z, lat, lon, h, se, sn, su;
+    int q = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d", &week,
+                          &tow, &x, &y, &z, &lat, &lon, &h, &se, &sn, &su, &q),
+              12)
+        << line;
+    if (q == 1) {
+      ++fixed;
+      EXPECT_NEAR(lat, 35.1, 1.0);
+      EXPECT_NEAR(lon, 139.6, 1.0);
+    }
+  }
+  EXPECT_EQ(rows, 115);
+  EXPECT_EQ(fixed, 114);
   EXPECT_GT(j["rtk"]["base_code_smoothed"].get<int>(), 1000);  // the GEONET base has L2 phase
 }
 

@@ -32,6 +32,7 @@ endif()
 if(TARGET dgkit_gnss)
   dgkit_add_test(NAME gnss_lambda_test SOURCES gnss/lambda_test.cpp LIBS dgkit::gnss LABELS unit)
   dgkit_add_test(NAME gnss_smoothing_test SOURCES gnss/smoothing_test.cpp LIBS dgkit::gnss LABELS unit)
+  dgkit_add_test(NAME gnss_solution_io_test SOURCES gnss/solution_io_test.cpp LIBS dgkit::gnss LABELS unit)
 endif()
 # Issue 5 part 2 (RTK): DGPS / L1 RTK on the GEONET pair against RTKLIB (runs rnx2rtkp if installed).
 if(TARGET dgkit_gnss)

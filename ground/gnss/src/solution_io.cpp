@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include "dgkit/common/rotation.hpp"
+#include "dgkit/gnss/models.hpp"
 #include "rinex_internal.hpp"
 #include "text_fields.hpp"
 
@@ -80,6 +82,36 @@ std::string FormatPos(const std::vector<PvtSolution>& sols, const PosWriteOption
 Status WritePos(const std::string& path, const std::vector<PvtSolution>& sols,
                 const PosWriteOptions& options) {
   return internal::WriteWholeFile(path, FormatPos(sols, options));
+}
+
+std::string FormatSolutionCsv(const std::vector<PvtSolution>& sols) {
+  std::string out =
+      "gps_week,gps_tow_s,x_m,y_m,z_m,lat_deg,lon_deg,h_m,sd_e_m,sd_n_m,sd_u_m,q,ns,ratio,age_s,"
+      "vx_mps,vy_mps,vz_mps,pdop\n";
+  char buf[384];
+  for (const PvtSolution& s : sols) {
+    const int64_t ms_ns = (s.t.ns + 500'000) / 1'000'000 * 1'000'000;
+    const GpsWeekTime wt = ToWeekTow(GpsTime{ms_ns});
+    const Geodetic g = EcefToGeodetic(s.r_e_m);
+    const Eigen::Matrix3d r_enu_e = rot::ReneFromLatLon(g.lat_rad, g.lon_rad);
+    const Eigen::Matrix3d c_enu = r_enu_e.transpose() * s.cov_r_e_m2 * r_enu_e;
+    char vel[96] = ",,";
+    if (s.has_velocity)
+      std::snprintf(vel, sizeof vel, "%.4f,%.4f,%.4f", s.v_e_mps.x(), s.v_e_mps.y(), s.v_e_mps.z());
+    std::snprintf(buf, sizeof buf,
+                  "%d,%.3f,%.4f,%.4f,%.4f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f,%d,%d,%.1f,%.2f,%s,%.2f\n",
+                  wt.week, wt.tow_seconds(), s.r_e_m.x(), s.r_e_m.y(), s.r_e_m.z(),
+                  rot::RadToDeg(g.lat_rad), rot::RadToDeg(g.lon_rad), g.h_m,
+                  std::sqrt(std::max(c_enu(0, 0), 0.0)), std::sqrt(std::max(c_enu(1, 1), 0.0)),
+                  std::sqrt(std::max(c_enu(2, 2), 0.0)), static_cast<int>(s.quality), s.num_sats,
+                  s.ratio, s.age_s, vel, s.pdop);
+    out += buf;
+  }
+  return out;
+}
+
+Status WriteSolutionCsv(const std::string& path, const std::vector<PvtSolution>& sols) {
+  return internal::WriteWholeFile(path, FormatSolutionCsv(sols));
 }
 
 Result<std::vector<PosRecord>> ReadPos(const std::string& path) {

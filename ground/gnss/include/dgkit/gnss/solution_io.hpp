@@ -1,5 +1,6 @@
 // Position solutions in RTKLIB's .pos text layout with ECEF coordinates (what `rnx2rtkp -e`
-// writes; docs/gnss.md, "Solution files"), and reading such files back (ours or RTKLIB's).
+// writes; docs/gnss.md, "Solution files"), reading such files back (ours or RTKLIB's), a CSV of
+// the solutions and the JSON summary.
 #pragma once
 
 #include <string>
@@ -26,6 +27,11 @@ struct PosWriteOptions {
 std::string FormatPos(const std::vector<PvtSolution>& sols, const PosWriteOptions& options = {});
 Status WritePos(const std::string& path, const std::vector<PvtSolution>& sols,
                 const PosWriteOptions& options = {});
+
+// One CSV row per solution with a header row (docs/gnss.md, "Solution files": GPS week and time
+// of week, ECEF, geodetic, ENU standard deviations, Q, ns, ratio, age, Doppler velocity, PDOP).
+std::string FormatSolutionCsv(const std::vector<PvtSolution>& sols);
+Status WriteSolutionCsv(const std::string& path, const std::vector<PvtSolution>& sols);
 
 // One row of a .pos file with ECEF coordinates.
 struct PosRecord {
