@@ -1,4 +1,7 @@
-# Fragment of ground.cmake: the GNSS engine dgkit_gnss (docs/gnss.md). Uses common and Eigen only.
+# Fragment of ground.cmake: the GNSS engine dgkit_gnss (docs/gnss.md). Uses common, Eigen and
+# GeographicLib (geodesy).
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
 set(DGKIT_GNSS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/gnss)
 add_library(dgkit_gnss STATIC
   ${DGKIT_GNSS_DIR}/src/sat.cpp
@@ -16,7 +19,8 @@ add_library(dgkit_gnss STATIC
   ${DGKIT_GNSS_DIR}/src/rtk.cpp)
 add_library(dgkit::gnss ALIAS dgkit_gnss)
 target_include_directories(dgkit_gnss PUBLIC ${DGKIT_GNSS_DIR}/include)
-target_link_libraries(dgkit_gnss PUBLIC dgkit::common Eigen3::Eigen)
+target_include_directories(dgkit_gnss PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(dgkit_gnss PUBLIC dgkit::common Eigen3::Eigen PRIVATE ${GeographicLib_LIBRARIES})
 # The CLI's `rinex` and `gnss` subcommands (cli/cmd_rinex.cpp, cli/cmd_gnss.cpp) use it.
 if(TARGET dgkit)
   target_link_libraries(dgkit PRIVATE dgkit_gnss)

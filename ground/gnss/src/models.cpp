@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <Eigen/Dense>
+#include <GeographicLib/Geocentric.hpp>
 
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/gnss/constants.hpp"
@@ -14,43 +15,24 @@ namespace dgkit::gnss {
 namespace {
 using rot::kPi;
 using rot::ReneFromLatLon;
-constexpr double kE2 = kWgs84F * (2.0 - kWgs84F);  // first eccentricity squared
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Geodesy
 
+// GeographicLib's WGS 84 geocentric conversion (Karney's exact method), as the design guide
+// places geodesy on the ground.
 Geodetic EcefToGeodetic(const Eigen::Vector3d& r) {
-  Geodetic g;
-  const double p = std::hypot(r.x(), r.y());
-  g.lon_rad = p > 0 ? std::atan2(r.y(), r.x()) : 0.0;
-  if (p < 1e-9 && std::fabs(r.z()) < 1e-9) return g;
-  // Fixed-point iteration on the latitude (converges to 1e-14 rad in a few steps off the poles).
-  double lat = std::atan2(r.z(), p * (1.0 - kE2));
-  double n = kWgs84A_m;
-  for (int i = 0; i < 10; ++i) {
-    const double s = std::sin(lat);
-    n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);
-    const double next = std::atan2(r.z() + n * kE2 * s, p);
-    if (std::fabs(next - lat) < 1e-14) {
-      lat = next;
-      break;
-    }
-    lat = next;
-  }
-  g.lat_rad = lat;
-  const double s = std::sin(lat), c = std::cos(lat);
-  n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);
-  // Height from the component that is better conditioned.
-  g.h_m = std::fabs(c) > 1e-3 ? p / c - n : r.z() / s - n * (1.0 - kE2);
-  return g;
+  double lat_deg = 0, lon_deg = 0, h_m = 0;
+  GeographicLib::Geocentric::WGS84().Reverse(r.x(), r.y(), r.z(), lat_deg, lon_deg, h_m);
+  return Geodetic{rot::DegToRad(lat_deg), rot::DegToRad(lon_deg), h_m};
 }
 
 Eigen::Vector3d GeodeticToEcef(const Geodetic& g) {
-  const double s = std::sin(g.lat_rad), c = std::cos(g.lat_rad);
-  const double n = kWgs84A_m / std::sqrt(1.0 - kE2 * s * s);
-  return {(n + g.h_m) * c * std::cos(g.lon_rad), (n + g.h_m) * c * std::sin(g.lon_rad),
-          (n * (1.0 - kE2) + g.h_m) * s};
+  Eigen::Vector3d r;
+  GeographicLib::Geocentric::WGS84().Forward(rot::RadToDeg(g.lat_rad), rot::RadToDeg(g.lon_rad),
+                                             g.h_m, r.x(), r.y(), r.z());
+  return r;
 }
 
 AzEl AzimuthElevation(const Geodetic& rcv, const Eigen::Vector3d& r_rcv_e_m,
