@@ -1,7 +1,8 @@
 // Issue 4, must-show 3: faults of the logger process, on `dglogd --replay` of dgsim's smoke
 // output. kill -9 at 100 random moments of a paced replay: every segment reads back, the records
 // are exactly the first records of an undisturbed replay, and what is lost is bounded by the sync
-// interval (200 ms of capture time). SIGTERM loses nothing. A file size limit (a full disk for
+// interval (200 ms of capture time). SIGTERM loses nothing: each source's records are its first
+// records in the undisturbed replay. A file size limit (a full disk for
 // the writer): writing stops with an error, the process stays up to the end of the replay, and the
 // files written so far read back.
 #include <signal.h>
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -129,8 +131,50 @@ ReadBack* Faults::reference_ = nullptr;
 void ExpectPrefix(const ReadBack& got, const ReadBack& ref, const std::string& what) {
   ASSERT_LE(got.data.size(), ref.data.size()) << what;
   for (size_t i = 0; i < got.data.size(); ++i) {
-    ASSERT_TRUE(got.data[i] == ref.data[i]) << what << ": record " << i << " differs";
+    ASSERT_TRUE(got.data[i] == ref.data[i])
+        << what << ": record " << i << " of " << got.data.size() << " differs: type "
+        << static_cast<int>(got.data[i].type) << " source " << int{got.data[i].source}
+        << " capture " << got.data[i].capture << " size " << got.data[i].payload.size()
+        << " vs type " << static_cast<int>(ref.data[i].type) << " source "
+        << int{ref.data[i].source} << " capture " << ref.data[i].capture << " size "
+        << ref.data[i].payload.size();
   }
+}
+
+// After a stop (SIGTERM), each source's records are the first records of that source in the
+// reference, exactly; the log is in capture order; and up to the earliest last record of any
+// source the log is the reference itself. The sources stop at their own moments: a driver blocked
+// in a read until after the stop request still emits what it captured, and the drain writes it
+// (nothing captured is dropped), so the whole log need not be one prefix of the reference.
+void ExpectStoppedConsistently(const ReadBack& got, const ReadBack& ref, const std::string& what) {
+  using Stream = std::pair<int, int>;  // record type, source
+  auto key = [](const Rec& r) { return Stream{static_cast<int>(r.type), r.source}; };
+  std::map<Stream, std::vector<const Rec*>> got_by, ref_by;
+  for (const Rec& r : got.data) got_by[key(r)].push_back(&r);
+  for (const Rec& r : ref.data) ref_by[key(r)].push_back(&r);
+  for (const auto& [k, recs] : got_by) {
+    const auto& rr = ref_by[k];
+    ASSERT_LE(recs.size(), rr.size()) << what << ": stream " << k.first << "/" << k.second;
+    for (size_t i = 0; i < recs.size(); ++i)
+      ASSERT_TRUE(*recs[i] == *rr[i])
+          << what << ": record " << i << " of stream " << k.first << "/" << k.second << " differs";
+  }
+  if (got.data.empty()) return;
+  // The cut: the earliest last record over the streams that had begun before the log ends (a
+  // stream with none in the log puts it before everything).
+  int64_t cut = INT64_MAX;
+  for (const auto& [k, rr] : ref_by) {
+    if (rr.front()->capture > got.data.back().capture) continue;
+    const auto it = got_by.find(k);
+    cut = std::min(cut, it == got_by.end() ? INT64_MIN : it->second.back()->capture);
+  }
+  for (size_t i = 1; i < got.data.size(); ++i)
+    ASSERT_LE(got.data[i - 1].capture, got.data[i].capture) << what << ": out of order at " << i;
+  size_t n = 0;
+  while (n < ref.data.size() && ref.data[n].capture <= cut) ++n;
+  ASSERT_GE(got.data.size(), n) << what;
+  for (size_t i = 0; i < n; ++i)
+    ASSERT_TRUE(got.data[i] == ref.data[i]) << what << ": record " << i << " (before the cut)";
 }
 
 TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
@@ -195,7 +239,7 @@ TEST_F(Faults, SigtermDrainsEveryRingAndClosesCleanly) {
     ASSERT_TRUE(got.error.empty()) << got.error;
     EXPECT_EQ(got.damage, 0u);
     EXPECT_EQ(got.torn_tails, 0u) << "closed cleanly";
-    ExpectPrefix(got, *reference_, "SIGTERM trial " + std::to_string(trial));
+    ExpectStoppedConsistently(got, *reference_, "SIGTERM trial " + std::to_string(trial));
     EXPECT_LT(got.data.size(), reference_->data.size()) << "stopped early";
     // Every record a driver emitted was written: the last status counts as many per source as
     // the log holds, and none was dropped or overflowed.
