@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "dgkit/common/progress.hpp"
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/rtk.hpp"
 #include "dgkit/gnss/solution_io.hpp"
@@ -127,7 +128,8 @@ int RunGnss(const GnssArgs& a) {
   std::vector<gnss::PvtSolution> sols;
   gnss::RtkOptions ro;
   if (!differential) {
-    sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats);
+    ProgressLine line("dgkit gnss single");
+    sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats, line.Fn());
   } else {
     auto base = gnss::ReadObservationInput(a.base, uopt, nullptr);
     if (!base.ok()) {
@@ -158,7 +160,8 @@ int RunGnss(const GnssArgs& a) {
     ro.tropo_rel_humidity = a.humidity;
     ro.base_code_smoothing_s = a.base_smoothing_s;
     ro.spp = o;
-    sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats);
+    ProgressLine line("dgkit gnss " + a.mode);
+    sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats, line.Fn());
     stats.epochs = rtk_stats.epochs;
   }
   gnss::PosWriteOptions w;

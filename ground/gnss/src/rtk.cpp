@@ -503,7 +503,8 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
 
 std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
                                      const Eigen::Vector3d& base_r_e_m, const NavStore& nav,
-                                     const RtkOptions& options, RtkRunStats* stats) {
+                                     const RtkOptions& options, RtkRunStats* stats,
+                                     const ProgressFn& progress) {
   RtkRunStats local;
   RtkRunStats* st = stats ? stats : &local;
   // A dual-frequency base: its L1 code smoothed (docs/gnss.md, "Base code smoothing").
@@ -529,7 +530,11 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   }
   std::vector<PvtSolution> out;
   out.reserve(rover.epochs.size());
+  const uint64_t total = rover.epochs.size();
+  uint64_t done = 0;
   for (const ObsEpoch& e : rover.epochs) {
+    if (progress && (done & 63) == 0) progress(done, total);
+    ++done;
     ++st->epochs;
     auto bi = NearestBaseEpoch(base_used.epochs, e.t, options.base_time_tolerance_s);
     if (!bi) ++st->no_base;
@@ -552,6 +557,7 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
     }
     out.push_back(std::move(*sol));
   }
+  if (progress) progress(total, total);
   return out;
 }
 

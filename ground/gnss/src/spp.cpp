@@ -277,11 +277,15 @@ Result<PvtSolution> SolveSinglePoint(const ObsEpoch& epoch, const NavStore& nav,
 }
 
 std::vector<PvtSolution> SolveSinglePointAll(const ObsData& obs, const NavStore& nav,
-                                             const SppOptions& options, SppRunStats* stats) {
+                                             const SppOptions& options, SppRunStats* stats,
+                                             const ProgressFn& progress) {
   std::vector<PvtSolution> out;
   out.reserve(obs.epochs.size());
   std::optional<Eigen::Vector3d> prior;
+  const uint64_t total = obs.epochs.size();
+  uint64_t done = 0;
   for (const ObsEpoch& e : obs.epochs) {
+    if (progress && (done++ & 63) == 0) progress(done - 1, total);
     if (stats) ++stats->epochs;
     if (e.flag > 1) continue;
     auto s = SolveSinglePoint(e, nav, options, prior ? &*prior : nullptr, stats);
@@ -289,6 +293,7 @@ std::vector<PvtSolution> SolveSinglePointAll(const ObsData& obs, const NavStore&
     prior = s->r_e_m;
     out.push_back(std::move(*s));
   }
+  if (progress) progress(total, total);
   return out;
 }
 

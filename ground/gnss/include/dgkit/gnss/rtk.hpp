@@ -82,8 +82,10 @@ std::optional<size_t> NearestBaseEpoch(const std::vector<ObsEpoch>& base, GpsTim
 
 // Every rover epoch; quality kFix, kFloat, kDgps, or kSingle (no base). Epochs without even a
 // single point solution are left out.
+// `progress` (optional) is called with the rover epochs done and the total.
 std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
                                      const Eigen::Vector3d& base_r_e_m, const NavStore& nav,
-                                     const RtkOptions& options, RtkRunStats* stats = nullptr);
+                                     const RtkOptions& options, RtkRunStats* stats = nullptr,
+                                     const ProgressFn& progress = {});
 
 }  // namespace dgkit::gnss

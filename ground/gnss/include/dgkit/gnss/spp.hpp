@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "dgkit/common/error.hpp"
+#include "dgkit/common/progress.hpp"
 #include "dgkit/gnss/models.hpp"
 #include "dgkit/gnss/nav_store.hpp"
 #include "dgkit/gnss/obs.hpp"
@@ -88,9 +89,11 @@ Result<PvtSolution> SolveSinglePoint(const ObsEpoch& epoch, const NavStore& nav,
                                      const Eigen::Vector3d* r_prior = nullptr,
                                      SppRunStats* stats = nullptr);
 // Every epoch, each started from the previous solution; epochs without a solution are left out.
+// `progress` (optional) is called with the epochs done and the total.
 std::vector<PvtSolution> SolveSinglePointAll(const ObsData& obs, const NavStore& nav,
                                              const SppOptions& options,
-                                             SppRunStats* stats = nullptr);
+                                             SppRunStats* stats = nullptr,
+                                             const ProgressFn& progress = {});
 // A rough receiver position for a RINEX header: the median of the solutions of up to 50 epochs
 // spread over the data; nullopt when none solves.
 std::optional<Eigen::Vector3d> ApproximatePosition(const ObsData& obs, const NavStore& nav,
