@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "dgkit/common/error.hpp"
+#include "dgkit/common/progress.hpp"
 #include "dgkit/gnss/lambda.hpp"
 #include "dgkit/gnss/models.hpp"
 #include "dgkit/gnss/nav_store.hpp"
