@@ -3,6 +3,8 @@
 // frames, and file helpers.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -241,9 +243,12 @@ inline std::optional<std::string> ReadText(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
-// A fresh directory under the build tree for one test's files.
+// A fresh directory under the build tree for one test's files, named after the test too: CTest
+// runs each test in its own process, in parallel, and two tests must not clobber one directory.
 inline std::string TestDir(const std::string& name) {
-  const std::string d = std::string(DGKIT_BINARY_DIR) + "/gnss_test_files/" + name;
+  std::string d = std::string(DGKIT_BINARY_DIR) + "/gnss_test_files/" + name;
+  if (const auto* t = ::testing::UnitTest::GetInstance()->current_test_info())
+    d += std::string("-") + t->test_suite_name() + "." + t->name();
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

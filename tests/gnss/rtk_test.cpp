@@ -258,8 +258,27 @@ TEST(GnssRtk, GeonetStaticAndDgps) {
     s2 += (x.r_e_m - rtk_mean).squaredNorm();
   }
   const double rms = std::sqrt(s2 / dg.size());
-  std::printf("dgps: %zu epochs, 3D RMS %.3f m from the RTK mean\n", dg.size(), rms);
+  // rnx2rtkp -p 1 on the same data: 0.770 m (docs/gnss.md); run here when installed.
+  double peer_rms = -1;
+  if (gnss_test::HaveTool("rnx2rtkp")) {
+    const std::string out = gnss_test::TestDir("rtk_geonet_dgps") + "/dgps.pos";
+    const std::string cmd = "rnx2rtkp -p 1 -f 1 -e -r " + std::to_string(kBasePos.x()) + " " +
+                            std::to_string(kBasePos.y()) + " " + std::to_string(kBasePos.z()) +
+                            " -o " + out + " " + kRover + " " + kBase + " " + kNav + " 2>/dev/null";
+    if (std::system(cmd.c_str()) == 0) {
+      auto ref = ReadPos(out);
+      ASSERT_TRUE(ref.ok()) << ref.message();
+      double r2 = 0;
+      for (const auto& p : *ref) r2 += (p.r_e_m - rtk_mean).squaredNorm();
+      if (!ref->empty()) peer_rms = std::sqrt(r2 / static_cast<double>(ref->size()));
+    }
+  }
+  std::printf("dgps: %zu epochs, 3D RMS %.3f m from the RTK mean (rnx2rtkp -p 1: %.3f m)\n",
+              dg.size(), rms, peer_rms);
   EXPECT_LT(rms, 1.0);
+  if (peer_rms > 0) {
+    EXPECT_LT(rms, peer_rms);  // the smoothed base code
+  }
 }
 
 TEST(GnssRtk, WithoutBaseEpochsTheRoverIsSinglePoint) {
