@@ -391,6 +391,23 @@ std::pair<int64_t, int64_t> IntegerRange(FieldType t) {
 size_t FieldSize(FieldType t) {
   return Info(t).size;
 }
+
+std::optional<FrameCounterField> CounterField(const Layout& layout) {
+  for (const Field& f : layout.fields) {
+    if (f.quantity != Quantity::kCounter) continue;
+    FrameCounterField c;
+    c.offset = f.offset;
+    c.size = FieldSize(f.type);
+    c.byte_order = layout.byte_order;
+    c.modulus = c.size >= 8 ? 0 : (uint64_t{1} << (8 * c.size));
+    return c;
+  }
+  return std::nullopt;
+}
+
+uint64_t FrameCounterField::Read(std::span<const uint8_t> frame) const {
+  return LoadUnsigned(frame.data() + offset, size, byte_order);
+}
 std::string_view FieldTypeName(FieldType t) {
   return Info(t).name;
 }

@@ -52,6 +52,12 @@ void SerialImuDriver::Run(DriverContext& ctx) {
   SourceStats& stats = ctx.out->stats();
   bool discontinuity = false;
   uint64_t seen_checksum_errors = 0;
+  // The frame counter followed live: a step other than +1 is a gap; a plausible step (less than
+  // half the modulus) counts the frames it skipped as drops. A reconnect restarts the count.
+  const std::optional<serial_imu::FrameCounterField> counter_field =
+      serial_imu::CounterField(layout_);
+  bool have_counter = false;
+  uint64_t last_counter = 0;
   while (!ctx.stopping()) {
     MonoTime capture;
     Result<size_t> n = stream_->Read(buf, options_.read_timeout_ns, &capture);
@@ -70,6 +76,7 @@ void SerialImuDriver::Run(DriverContext& ctx) {
       discontinuity = true;
       framer.emplace(layout_);  // a frame cut by the unplug is not completed
       seen_checksum_errors = 0;
+      have_counter = false;
       continue;
     }
     if (*n == 0) {
@@ -77,6 +84,23 @@ void SerialImuDriver::Run(DriverContext& ctx) {
       continue;
     }
     framer->Push({buf.data(), *n}, [&](const serial_imu::FrameView& f) {
+      if (counter_field) {
+        const uint64_t c = counter_field->Read(f.bytes);
+        if (have_counter) {
+          const uint64_t step =
+              (c + counter_field->modulus - last_counter) % counter_field->modulus;
+          if (step != 1) {
+            ++counters_.counter_gaps;
+            if (step > 1 && step < counter_field->modulus / 2) {
+              counters_.missed_frames += step - 1;
+              stats.drops.fetch_add(static_cast<uint32_t>(step - 1), std::memory_order_relaxed);
+            }
+            discontinuity = true;
+          }
+        }
+        last_counter = c;
+        have_counter = true;
+      }
       log::ImuRaw rec;
       rec.device_id = options_.source;
       rec.encoding = log::ImuEncoding::kFrameBytes;

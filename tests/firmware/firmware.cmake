@@ -5,6 +5,7 @@ dgkit_add_test(NAME firmware_time_sync_test SOURCES firmware/time_sync_test.cpp 
 dgkit_add_test(NAME firmware_spsc_ring_test SOURCES firmware/spsc_ring_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME firmware_pipeline_test SOURCES firmware/pipeline_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 dgkit_add_test(NAME firmware_adis16488_driver_test SOURCES firmware/adis16488_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
+dgkit_add_test(NAME firmware_serial_imu_driver_test SOURCES firmware/serial_imu_driver_test.cpp LIBS dgkit::firmware Threads::Threads LABELS unit)
 # dglogd --replay on dgsim's smoke preset (runs the dgsim and dglogd binaries).
 dgkit_add_test(NAME firmware_replay_test SOURCES firmware/replay_test.cpp LIBS dgkit::firmware
                LABELS integration)

@@ -66,6 +66,7 @@ TEST(SerialImuReplay, EveryMmqgFrameIsLoggedVerbatimAtItsArrival) {
     ASSERT_TRUE(std::equal(raw->data.begin(), raw->data.end(), frames[k].begin(), frames[k].end()))
         << "frame " << k;
     ASSERT_EQ(record.capture.ns, arrivals[k]) << "frame " << k;
+    ASSERT_EQ(record.flags, 0) << "frame " << k << ": the live counter check saw a gap";
     ++k;
   }
   EXPECT_EQ(k, frames.size());

@@ -127,6 +127,18 @@ Result<std::vector<uint8_t>> EncodeFrame(const Layout& layout,
 // lacks (and `other` fields) take sample.field_values_si[i] if present, else 0.
 std::vector<double> FieldValuesFromSample(const Layout& layout, const SerialImuSample& sample);
 
+// The frame counter alone, without decoding the frame (docs/imu-codecs.md §2.3): for a layout
+// with a `counter` field, its raw value in a frame that passed the framer, and the modulus at
+// which it wraps (2^(8 x field size)).
+struct FrameCounterField {
+  size_t offset = 0, size = 0;
+  ByteOrder byte_order = ByteOrder::kLittle;
+  uint64_t modulus = 0;
+  uint64_t Read(std::span<const uint8_t> frame) const;
+};
+// nullopt when the layout has no counter field.
+std::optional<FrameCounterField> CounterField(const Layout& layout);
+
 // ---- Streaming framer (docs/imu-codecs.md §2.2) ----
 struct FramerCounters {
   uint64_t bytes = 0;

@@ -6,7 +6,9 @@
 // the vendor ICD corrects it.
 //
 // Checksum failures count as `checksum_errors`; a read error (unplug) is noted, the device is
-// reopened every 100 ms, `reconnects` counted and the next record flagged `discontinuity`.
+// reopened every 100 ms, `reconnects` counted and the next record flagged `discontinuity`. When
+// the layout has a counter field, a step other than +1 flags the record (`counter_gaps`) and
+// counts the frames skipped as `drops` (`missed_frames`).
 #pragma once
 
 #include <memory>
@@ -44,6 +46,8 @@ class SerialImuDriver final : public Driver {
     uint64_t checksum_errors = 0;
     uint64_t garbage_bytes = 0;
     uint64_t reconnects = 0;
+    uint64_t counter_gaps = 0;   // frame counter steps other than +1 (the next record is flagged)
+    uint64_t missed_frames = 0;  // frames those steps skipped (also the source's `drops`)
   };
   const Counters& counters() const { return counters_; }
 
