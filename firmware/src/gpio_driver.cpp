@@ -426,8 +426,9 @@ void CanDriver::Run(DriverContext& ctx) {
   hal::CanFrame frame;
   std::array<uint8_t, log::CanFrame::kFixedSize + 64> payload{};
   SourceStats& stats = ctx.out->stats();
-  NoteLimiter error_notes, invalid_notes;
+  NoteLimiter error_notes, invalid_notes, queue_notes;
   bool discontinuity = false, failing = false;
+  uint32_t queue_drops_seen = 0;  // the kernel's cumulative count at the last frame
   const std::string& nm = options_.name;
   while (!ctx.stopping()) {
     Result<bool> got = bus_->Read(&frame, options_.read_timeout_ns);
@@ -452,6 +453,20 @@ void CanDriver::Run(DriverContext& ctx) {
     if (failing) {
       ctx.note(frame.receive_time, nm + ": receiving again");
       failing = false;
+    }
+    if (frame.queue_drops != queue_drops_seen) {
+      // Lost in the kernel before this frame (the reader fell behind the bus).
+      const uint32_t lost = frame.queue_drops - queue_drops_seen;  // modulo 2^32
+      queue_drops_seen = frame.queue_drops;
+      counters_.queue_drops += lost;
+      stats.drops.fetch_add(lost, std::memory_order_relaxed);
+      discontinuity = true;
+      if (queue_notes.Count(frame.receive_time, lost)) {
+        const auto [events, frames] = queue_notes.Take();
+        ctx.note(frame.receive_time, nm + ": " + std::to_string(frames) +
+                                         " frames dropped by the kernel's receive queue (" +
+                                         std::to_string(events) + " times since the last note)");
+      }
     }
     const bool fd = (frame.flags & 1) != 0;
     log::CanFrame rec;

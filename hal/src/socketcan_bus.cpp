@@ -47,6 +47,11 @@ Result<std::unique_ptr<SocketCanBus>> SocketCanBus::Open(const std::string& inte
   if (setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) < 0) {
     return fail("SO_TIMESTAMPNS");
   }
+  // The receive queue's drop counter with every frame: a reader too slow for the bus loses
+  // frames in the kernel, and this is the only place that says how many.
+  if (setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
+    return fail("SO_RXQ_OVFL");
+  }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifr.ifr_ifindex;
@@ -68,7 +73,7 @@ Result<bool> SocketCanBus::Read(CanFrame* frame, int64_t timeout_ns) {
   if (rc == 0) return false;
   canfd_frame raw{};
   iovec iov{&raw, sizeof raw};
-  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
   msghdr msg{};
   msg.msg_iov = &iov;
   msg.msg_iovlen = 1;
@@ -91,6 +96,8 @@ Result<bool> SocketCanBus::Read(CanFrame* frame, int64_t timeout_ns) {
       std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
       frame->receive_time =
           MonoTime{static_cast<int64_t>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec - offset};
+    } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(&frame->queue_drops, CMSG_DATA(c), sizeof frame->queue_drops);
     }
   }
   return true;

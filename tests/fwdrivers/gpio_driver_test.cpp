@@ -565,6 +565,38 @@ TEST(CanDriver, AnInterfaceThatGoesDownIsNotedAndTheNextFrameFlagged) {
   EXPECT_TRUE(rb.HasNoteContaining("can: receiving again"));
 }
 
+// The kernel's receive-queue drop count (SO_RXQ_OVFL) rises between frames: the difference is
+// counted as drops, the frame after the loss flagged and the loss noted.
+TEST(CanDriver, KernelQueueDropsAreCountedFlaggedAndNoted) {
+  TempDir dir("fw_can_qdrops");
+  hal::VirtualClock clock(MonoTime{kStartNs});
+  std::vector<hal::CanFrame> frames;
+  for (int k = 0; k < 40; ++k) {
+    hal::CanFrame f = Frame(kStartNs + (k + 1) * 10'000'000, 0x200, 4, false, 0);
+    // 7 lost before frame 10, 2 more before frame 30.
+    f.queue_drops = k < 10 ? 0u : k < 30 ? 7u : 9u;
+    frames.push_back(f);
+  }
+  hal::SimCanBus bus(&clock, frames, "can0");
+  CanDriverOptions o;
+  o.source = 10;
+  CanDriver drv(o, &bus, [&bus] { return bus.exhausted(); });
+  std::atomic<bool> stop{false};
+  RunDrivers(&clock, {&drv}, dir / "run", &stop);
+
+  const ReadBack rb = ReadLog(dir / "run");
+  const auto recs = rb.Of(10, log::RecordType::kCanFrame);
+  ASSERT_EQ(recs.size(), frames.size());  // every frame received is logged
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const bool after_loss = i == 10 || i == 30;
+    EXPECT_EQ(recs[i].flags, after_loss ? log::kFlagDiscontinuity : 0) << i;
+  }
+  EXPECT_EQ(drv.counters().queue_drops, 9u);
+  EXPECT_EQ(rb.Counters(10).drops, 9u);
+  EXPECT_EQ(rb.Counters(10).records, frames.size());
+  EXPECT_TRUE(rb.HasNoteContaining("can: 7 frames dropped by the kernel's receive queue"));
+}
+
 TEST(CanDriver, DlcOfEveryLength) {
   const uint8_t expected[65] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  9,  9,  9,  10, 10, 10, 10,
                                 11, 11, 11, 11, 12, 12, 12, 12, 13, 13, 13, 13, 13, 13, 13, 13, 14,

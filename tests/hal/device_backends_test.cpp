@@ -136,6 +136,7 @@ TEST(SocketCan, LoopsAFrameBackWithAMonotonicTimestamp) {
   EXPECT_EQ(got.data[0], 0xDE);
   EXPECT_GE(got.receive_time.ns, before.ns - 1'000'000);
   EXPECT_LE(got.receive_time.ns, MonotonicNow().ns + 1'000'000);
+  EXPECT_EQ(got.queue_drops, 0u);  // SO_RXQ_OVFL: nothing dropped on an idle vcan
 }
 
 }  // namespace

@@ -180,7 +180,8 @@ class CanDriver final : public Driver {
   struct Counters {
     uint64_t frames = 0;
     uint64_t read_errors = 0;
-    uint64_t invalid = 0;  // frames that cannot be encoded (length beyond 8 / 64): dropped
+    uint64_t invalid = 0;      // frames that cannot be encoded (length beyond 8 / 64): dropped
+    uint64_t queue_drops = 0;  // frames the kernel dropped from the socket's receive queue
   };
   const Counters& counters() const { return counters_; }  // after Run() returned
 

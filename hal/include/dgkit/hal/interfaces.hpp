@@ -104,6 +104,9 @@ struct CanFrame {
   uint8_t flags = 0;  // bit 0: CAN FD frame
   uint8_t data[64] = {};
   MonoTime receive_time;  // kernel receive timestamp
+  // Frames the kernel dropped from this socket's receive queue since it was opened, as of this
+  // frame (SocketCAN SO_RXQ_OVFL; cumulative, wraps at 2^32); 0 when the backend cannot tell.
+  uint32_t queue_drops = 0;
 };
 
 class CanBus {
