@@ -210,6 +210,20 @@ TEST(GnssRtk, GeonetInstantaneousFixesMoreThanRtklibWithNoWrongFix) {
   }
 }
 
+// The gain does not hang on one setting: time constants from 2 to 100 base epochs (30 s each).
+TEST(GnssRtk, GeonetInstantaneousGainHoldsForSmoothingFrom2To100Epochs) {
+  REQUIRE_GEONET();
+  for (const double tau_s : {60.0, 300.0, 900.0, 3000.0}) {
+    RtkOptions o;
+    o.base_code_smoothing_s = tau_s;
+    const InstantaneousResult r = RunInstantaneous(*geo, o);
+    std::printf("instantaneous L1, base smoothing %.0f s: %d of %zu fixed, %d wrong\n", tau_s,
+                r.fixed, r.epochs, r.wrong);
+    EXPECT_EQ(r.wrong, 0) << tau_s;
+    EXPECT_GT(r.fixed, 32) << tau_s;  // rnx2rtkp -i: 32
+  }
+}
+
 // Without the base smoothing: RTKLIB's information, RTKLIB's result (31-32 of 115), none wrong;
 // with RTKLIB's troposphere (hydrostatic only) at least as many.
 TEST(GnssRtk, GeonetInstantaneousRawBaseHasNoWrongFix) {
