@@ -69,14 +69,15 @@ int RunGnss(const GnssArgs& a) {
   Eigen::Vector3d base_r = Eigen::Vector3d::Zero();
   if (differential) {
     if (a.base.empty() || a.base_pos.empty()) {
-      std::fprintf(stderr, "dgkit gnss: --mode %s needs --base OBS and --base-pos X,Y,Z\n",
+      std::fprintf(stderr,
+                   "dgkit gnss: --mode %s needs --base OBS and --base-pos X,Y,Z|rinex|single\n",
                    a.mode.c_str());
       return kExitUsage;
     }
-    if (!ParseXyz(a.base_pos, &base_r)) {
+    if (a.base_pos != "rinex" && a.base_pos != "single" && !ParseXyz(a.base_pos, &base_r)) {
       std::fprintf(stderr,
                    "dgkit gnss: --base-pos '%s': expected X,Y,Z (ECEF metres, near the Earth's "
-                   "surface)\n",
+                   "surface), rinex or single\n",
                    a.base_pos.c_str());
       return kExitUsage;
     }
@@ -142,6 +143,35 @@ int RunGnss(const GnssArgs& a) {
       return kExitBadInput;
     }
     nav.Merge(base->nav);
+    if (a.base_pos == "rinex") {
+      base_r = base->obs.header.approx_r_e_m;
+      if (!(base_r.norm() > 6.0e6 && base_r.norm() < 7.0e6)) {
+        std::fprintf(stderr,
+                     "dgkit gnss: %s: no APPROX POSITION XYZ in a RINEX header (--base-pos "
+                     "rinex); give --base-pos X,Y,Z or single\n",
+                     a.base.c_str());
+        return kExitBadInput;
+      }
+      std::fprintf(stderr,
+                   "dgkit gnss: base position from the RINEX header of %s: %.4f,%.4f,%.4f\n",
+                   a.base.c_str(), base_r.x(), base_r.y(), base_r.z());
+    } else if (a.base_pos == "single") {
+      // RTKLIB's default without -r: the mean of the base's own single point solutions. Metres
+      // off; the rover's positions carry the same error (the baseline itself is unaffected).
+      const auto base_sols = gnss::SolveSinglePointAll(base->obs, nav, o);
+      if (base_sols.empty()) {
+        std::fprintf(stderr, "dgkit gnss: %s: no single point solution of the base\n",
+                     a.base.c_str());
+        return kExitBadInput;
+      }
+      base_r.setZero();
+      for (const auto& b : base_sols) base_r += b.r_e_m;
+      base_r /= static_cast<double>(base_sols.size());
+      std::fprintf(stderr,
+                   "dgkit gnss: base position: the mean of %zu single point solutions of %s: "
+                   "%.4f,%.4f,%.4f (metres off: every rover position shares its error)\n",
+                   base_sols.size(), a.base.c_str(), base_r.x(), base_r.y(), base_r.z());
+    }
     ro.mode = a.mode == "dgps"     ? gnss::RtkMode::kDgps
               : a.mode == "static" ? gnss::RtkMode::kStatic
                                    : gnss::RtkMode::kKinematic;
@@ -208,6 +238,7 @@ int RunGnss(const GnssArgs& a) {
     if (differential) {
       j["base"] = a.base;
       j["base_pos"] = {base_r.x(), base_r.y(), base_r.z()};
+      j["base_pos_from"] = a.base_pos == "rinex" || a.base_pos == "single" ? a.base_pos : "given";
       j["options"]["instantaneous"] = a.instantaneous;
       j["options"]["freq"] = a.freq;
       j["options"]["min_ratio"] = a.ratio;
@@ -287,7 +318,9 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
                   "time column: cal (yyyy/mm/dd) or tow (week tow)")
       ->check(CLI::IsMember({"cal", "tow"}));
   cmd->add_option("--base", a->base, "base: RINEX observation file, UBX capture or log directory");
-  cmd->add_option("--base-pos", a->base_pos, "base antenna position X,Y,Z (ECEF, m)");
+  cmd->add_option("--base-pos", a->base_pos,
+                  "base antenna position X,Y,Z (ECEF, m), rinex (the base file's APPROX POSITION "
+                  "XYZ) or single (the mean of the base's single point solutions)");
   cmd->add_flag("--instantaneous", a->instantaneous,
                 "single-epoch ambiguity resolution (no ambiguity memory)");
   cmd->add_option("--freq", a->freq, "frequencies (this version: l1)")

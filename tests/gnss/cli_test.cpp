@@ -341,6 +341,56 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
   EXPECT_GT(j["rtk"]["base_code_smoothed"].get<int>(), 1000);  // the GEONET base has L2 phase
 }
 
+// The base position from the base file's RINEX header or from its own single point solutions
+// (RTKLIB's default without -r): the baseline is the same, so every fixed rover position moves by
+// the base position's error.
+TEST(GnssCli, BasePositionFromTheRinexHeaderOrItsSinglePointSolutions) {
+  REQUIRE_FILE(kRover);
+  const std::string base = kData + "/gnss/geonet-rtk/30400920.05o";
+  const std::string nav = kData + "/gnss/geonet-rtk/30400920.05n";
+  REQUIRE_FILE(base);
+  const Eigen::Vector3d true_base(-3978241.958, 3382840.234, 3649900.853);
+  const Eigen::Vector3d rtk_mean(-3976219.1883, 3382371.6062, 3652511.1455);
+  const std::string dir = gnss_test::TestDir("cli_gnss_basepos");
+  for (const std::string from : {"rinex", "single"}) {
+    const auto r = RunCommand(DgkitBinary(), {"gnss", "--mode", "kinematic", "--rover", kRover,
+                                              "--base", base, "--base-pos", from, "--nav", nav,
+                                              "-o", dir + "/b.pos", "--json", dir + "/b.json"});
+    ASSERT_EQ(r.exit_code, 0) << from << ": " << r.err;
+    auto j = nlohmann::json::parse(*gnss_test::ReadText(dir + "/b.json"));
+    EXPECT_EQ(j["base_pos_from"], from);
+    const Eigen::Vector3d used(j["base_pos"][0].get<double>(), j["base_pos"][1].get<double>(),
+                               j["base_pos"][2].get<double>());
+    if (from == "rinex") {
+      EXPECT_NE(r.err.find("base position from the RINEX header of " + base +
+                           ": -3978242.4348,3382841.1715,3649902.7667"),
+                std::string::npos)
+          << r.err;
+      EXPECT_LT((used - Eigen::Vector3d(-3978242.4348, 3382841.1715, 3649902.7667)).norm(), 1e-6);
+    } else {
+      EXPECT_NE(r.err.find("the mean of 115 single point solutions of " + base), std::string::npos)
+          << r.err;
+      EXPECT_LT((used - true_base).norm(), 5.0);
+    }
+    auto pos = dgkit::gnss::ReadPos(dir + "/b.pos");
+    ASSERT_TRUE(pos.ok()) << pos.message();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int fixed = 0;
+    for (const auto& p : *pos)
+      if (p.q == 1) sum += p.r_e_m, ++fixed;
+    EXPECT_GE(fixed, 110) << from;
+    // Shifted by the base's error, to the centimetre.
+    EXPECT_LT((sum / fixed - rtk_mean - (used - true_base)).norm(), 0.02) << from;
+  }
+  // A UBX capture has no RINEX header: rinex is bad input.
+  const auto bad =
+      RunCommand(DgkitBinary(), {"gnss", "--mode", "kinematic", "--rover", kRover, "--base", kUbx,
+                                 "--base-pos", "rinex", "--nav", nav, "-o", dir + "/x.pos"});
+  EXPECT_EQ(bad.exit_code, 1) << bad.err;
+  EXPECT_NE(bad.err.find(kUbx + ": no APPROX POSITION XYZ in a RINEX header"), std::string::npos)
+      << bad.err;
+}
+
 // Instantaneous AR from the command line, the base smoothed (default) and raw (--base-smoothing 0):
 // the figures of rtk_test.cpp, docs/gnss.md.
 TEST(GnssCli, InstantaneousOnGeonetWithAndWithoutBaseSmoothing) {
