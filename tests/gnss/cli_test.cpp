@@ -270,7 +270,8 @@ TEST(GnssCli, GnssUsageErrorsExitTwo) {
   const auto k = RunCommand(DgkitBinary(), {"gnss", "--rover", kRover, "--nav", kNav, "-o",
                                             dir + "/x.pos", "--mode", "kinematic"});
   EXPECT_EQ(k.exit_code, 2);
-  EXPECT_EQ(k.err, "dgkit gnss: --mode kinematic needs --base OBS and --base-pos X,Y,Z\n");
+  EXPECT_EQ(k.err,
+            "dgkit gnss: --mode kinematic needs --base OBS and --base-pos X,Y,Z|rinex|single\n");
   const auto bp =
       RunCommand(DgkitBinary(), {"gnss", "--rover", kRover, "--nav", kNav, "-o", dir + "/x.pos",
                                  "--mode", "kinematic", "--base", kRover, "--base-pos", "1,2"});
