@@ -1,7 +1,7 @@
 // `dgkit gnss --mode single|dgps|kinematic|static --rover OBS|UBX|LOG_DIR [--base OBS
-// --base-pos X,Y,Z|rinex|single] --nav NAV... [--elmask DEG] [--instantaneous] [--freq l1] -o
-// OUT.pos
-// [--json FILE]`: GNSS positioning into RTKLIB's .pos layout (docs/gnss.md, docs/cli.md).
+// --base-pos X,Y,Z|rinex|single] --nav NAV... [--elmask DEG] [--instantaneous] [--freq l1]
+// -o OUT.pos [--json FILE] [--csv FILE]`: GNSS positioning into RTKLIB's .pos layout (docs/gnss.md,
+// docs/cli.md).
 // Exit 0 ok, 1 bad input, 2 usage.
 #include <cmath>
 #include <cstdio>
