@@ -156,7 +156,7 @@ int RunConfig(const std::string& path) {
   std::thread watchdog;
   std::atomic<bool> watchdog_stop{false};
   auto on_started = [&](fw::Pipeline& p, const std::vector<fw::Channel*>& channels) {
-    auto snapshot = [&p, channels, &names] {
+    auto snapshot = [channels, &names] {
       std::vector<fw::SourceSnapshot> v;
       for (size_t i = 0; i < channels.size(); ++i) {
         v.push_back(fw::SnapshotOf(names[i].first, channels[i]->source(), names[i].second,

@@ -22,6 +22,10 @@ Status Errno(const std::string& path, const char* what) {
 
 }  // namespace
 
+unsigned long SpiIocMessageRequest(size_t n) {
+  return _IOC(_IOC_WRITE, SPI_IOC_MAGIC, 0, SPI_MSGSIZE(n));
+}
+
 void BuildSpidevTransfers(std::span<const uint8_t> tx_bytes, std::span<uint8_t> rx_bytes,
                           const SpiWordTiming& timing, std::span<spi_ioc_transfer> out) {
   const size_t frames = out.size();
@@ -71,7 +75,7 @@ Status SpidevBus::Transfer16(std::span<const uint16_t> tx, std::span<uint16_t> r
       tx_bytes[2 * i + 1] = static_cast<uint8_t>(tx[begin + i]);
     }
     BuildSpidevTransfers({tx_bytes, 2 * n}, {rx_bytes, 2 * n}, timing, {transfers, n});
-    if (ioctl(fd_, SPI_IOC_MESSAGE(n), transfers) < 0) return Errno(path_, "SPI_IOC_MESSAGE");
+    if (ioctl(fd_, SpiIocMessageRequest(n), transfers) < 0) return Errno(path_, "SPI_IOC_MESSAGE");
     for (size_t i = 0; i < n; ++i) {
       rx[begin + i] = static_cast<uint16_t>((rx_bytes[2 * i] << 8) | rx_bytes[2 * i + 1]);
     }

@@ -2,7 +2,8 @@
 // RINEX observation text, RINEX navigation text, or a u-blox byte stream. Besides "no crash, no
 // UB": whatever the u-blox decoder or a RINEX reader accepts, our writers must write and our
 // readers must read back (the same number of epochs and ephemerides), and single point
-// positioning must run on it.
+// positioning must run on it; the divergence-free code smoothing keeps finite codes finite.
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <span>
@@ -10,6 +11,7 @@
 
 #include "dgkit/common/ubx.hpp"
 #include "dgkit/gnss/rinex.hpp"
+#include "dgkit/gnss/smoothing.hpp"
 #include "dgkit/gnss/spp.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
 
@@ -24,6 +26,21 @@ void RoundTrip(const ObsData& obs, const NavStore& nav) {
   if (!o.ok() || o->epochs.size() != obs.epochs.size()) std::abort();
   auto n = ParseRinexNav(FormatRinexNav(nav, w), "roundtrip.nav");
   if (!n.ok() || n->size() != nav.size()) std::abort();
+  ObsData smoothed = obs;
+  SmoothL1CodeDivergenceFree(&smoothed);
+  if (smoothed.epochs.size() != obs.epochs.size()) std::abort();
+  for (size_t k = 0; k < obs.epochs.size(); ++k) {
+    for (size_t i = 0; i < obs.epochs[k].sats.size(); ++i) {
+      const SatObs& a = obs.epochs[k].sats[i];
+      const SatObs& b = smoothed.epochs[k].sats[i];
+      for (int j = 0; j < a.num_signals; ++j) {
+        const SignalObs& x = a.signals[static_cast<size_t>(j)];
+        if (std::isfinite(x.pr_m) && std::isfinite(x.cp_cycles) &&
+            !std::isfinite(b.signals[static_cast<size_t>(j)].pr_m))
+          std::abort();
+      }
+    }
+  }
   SppOptions opt;
   auto sols = SolveSinglePointAll(obs, nav, opt);
   for (const PvtSolution& s : sols) {

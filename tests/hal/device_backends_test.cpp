@@ -22,6 +22,12 @@ const char* Env(const char* name) {
   return (v && *v) ? v : nullptr;
 }
 
+TEST(Spidev, MessageRequestIsTheKernelMacrosValue) {
+  EXPECT_EQ(SpiIocMessageRequest(1), static_cast<unsigned long>(SPI_IOC_MESSAGE(1)));
+  EXPECT_EQ(SpiIocMessageRequest(29), static_cast<unsigned long>(SPI_IOC_MESSAGE(29)));
+  EXPECT_EQ(SpiIocMessageRequest(64), static_cast<unsigned long>(SPI_IOC_MESSAGE(64)));
+}
+
 TEST(Spidev, TransfersAreOneCsCyclePerFrameWithTheStall) {
   uint8_t tx[6] = {0x7E, 0x00, 0x00, 0x00, 0x00, 0x00}, rx[6] = {};
   spi_ioc_transfer t[3];

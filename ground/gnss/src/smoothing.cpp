@@ -81,7 +81,7 @@ CodeSmoothingStats SmoothL1CodeDivergenceFree(ObsData* obs, const CodeSmoothingO
       if (!restart) {
         const double d_iono1_m = (geofree_m - f.geofree_m) / (kGammaL1L2 - 1.0);
         predicted = f.code_m + (phase1_m - f.phase1_m) + 2.0 * d_iono1_m;
-        if (std::abs(l1->pr_m - predicted) > o.max_jump_m) {
+        if (!(std::abs(l1->pr_m - predicted) <= o.max_jump_m)) {  // also a non-finite prediction
           restart = true;
           ++st.jumps;
         }

@@ -66,6 +66,9 @@ class SpidevBus final : public SpiBus {
 // buffers hold big-endian frames and must outlive the ioctl.
 void BuildSpidevTransfers(std::span<const uint8_t> tx_bytes, std::span<uint8_t> rx_bytes,
                           const SpiWordTiming& timing, std::span<spi_ioc_transfer> out);
+// The ioctl request of a message of n transfers: SPI_IOC_MESSAGE(n) without the macro's
+// variable-length array type, which clang rejects for a run-time n.
+unsigned long SpiIocMessageRequest(size_t n);
 
 // GPIO input lines through libgpiod 1.6 (v1 uAPI): each line requested for its edges, events
 // read in batches as soon as the fd is readable (the v1 kernel queue holds 16 events per line
