@@ -1,7 +1,9 @@
 // Observation data helpers (docs/gnss.md, "Observations").
 #include "dgkit/gnss/obs.hpp"
 
+#include <algorithm>
 #include <utility>
+#include <vector>
 
 #include "dgkit/gnss/constants.hpp"
 
@@ -78,6 +80,15 @@ const SignalObs* SatObs::FirstWithPr(char band) const {
 
 SignalObs* SatObs::FirstWithPr(char band) {
   return const_cast<SignalObs*>(std::as_const(*this).FirstWithPr(band));
+}
+
+double MedianEpochInterval_s(const ObsData& obs) {
+  std::vector<double> d;
+  for (size_t k = 1; k < obs.epochs.size() && k <= 200; ++k)
+    d.push_back(static_cast<double>(obs.epochs[k].t - obs.epochs[k - 1].t) * 1e-9);
+  if (d.empty()) return 0;
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return d[d.size() / 2];
 }
 
 const SatObs* ObsEpoch::Find(SatId sat) const {

@@ -519,15 +519,8 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   }
   const ObsData& base_used = smoothed_base ? *smoothed_base : base;
   RtkEngine engine(nav, base_r_e_m, options, st);
-  {
-    std::vector<double> d;
-    for (size_t k = 1; k < rover.epochs.size() && k <= 200; ++k)
-      d.push_back(static_cast<double>(rover.epochs[k].t - rover.epochs[k - 1].t) * 1e-9);
-    if (!d.empty()) {
-      std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-      engine.set_interval(d[d.size() / 2]);
-    }
-  }
+  if (const double interval_s = MedianEpochInterval_s(rover); interval_s > 0)
+    engine.set_interval(interval_s);
   std::vector<PvtSolution> out;
   out.reserve(rover.epochs.size());
   const uint64_t total = rover.epochs.size();

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <vector>
 
 #include "dgkit/gnss/constants.hpp"
 
@@ -30,15 +29,6 @@ struct Filter {
   GpsTime t;
 };
 
-double MedianInterval(const ObsData& obs) {
-  std::vector<double> d;
-  for (size_t k = 1; k < obs.epochs.size() && k <= 200; ++k)
-    d.push_back(static_cast<double>(obs.epochs[k].t - obs.epochs[k - 1].t) * 1e-9);
-  if (d.empty()) return 0;
-  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  return d[d.size() / 2];
-}
-
 }  // namespace
 
 bool HasGpsL1L2Phase(const ObsData& obs) {
@@ -53,7 +43,7 @@ bool HasGpsL1L2Phase(const ObsData& obs) {
 
 CodeSmoothingStats SmoothL1CodeDivergenceFree(ObsData* obs, const CodeSmoothingOptions& o) {
   CodeSmoothingStats st;
-  const double interval_s = MedianInterval(*obs);
+  const double interval_s = MedianEpochInterval_s(*obs);
   st.window = interval_s > 0
                   ? std::max(1, static_cast<int>(std::lround(o.time_constant_s / interval_s)))
                   : 1;

@@ -107,6 +107,10 @@ struct ObsData {
   std::vector<ObsEpoch> epochs;
 };
 
+// The nominal epoch interval (s): the median spacing of the first 201 epochs; 0 with fewer than
+// two epochs.
+double MedianEpochInterval_s(const ObsData& obs);
+
 // Observation code helpers: 'C' pseudorange, 'L' phase, 'D' Doppler, 'S' C/N0; "C1C" ->
 // {'C', '1', 'C'}.
 inline std::string ObsCode(char type, const SignalObs& s) {
