@@ -7,7 +7,9 @@
 #include <poll.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "dgkit/common/bytes.hpp"
 #include "dgkit/common/ubx_messages.hpp"
@@ -443,6 +445,11 @@ TEST(PtyUbloxDevice, AnswersOnARealPtyHonoursTheBaudAndUnplugs) {
   std::vector<uint8_t> all;
   for (const Msg& m : got) all.insert(all.end(), m.bytes.begin(), m.bytes.end());
   EXPECT_EQ(all, rec.bytes);
+  // The device thread marks its source done just after writing the last bytes, which the host
+  // may read first (it failed 8 of 12 runs under load without the wait).
+  for (const MonoTime until = MonotonicNow() + 2000 * kMs;
+       !(*dev)->source_done() && MonotonicNow() < until;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   EXPECT_TRUE((*dev)->source_done());
 
   ASSERT_TRUE((*s)->Write(ubx::EncodeCfgMsg(0x02, 0x15, 1)).ok());
