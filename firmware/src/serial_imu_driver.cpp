@@ -58,6 +58,7 @@ void SerialImuDriver::Run(DriverContext& ctx) {
       serial_imu::CounterField(layout_);
   bool have_counter = false;
   uint64_t last_counter = 0;
+  SilenceWatch silence(options_.silence_timeout_ns);
   while (!ctx.stopping()) {
     MonoTime capture;
     Result<size_t> n = stream_->Read(buf, options_.read_timeout_ns, &capture);
@@ -69,6 +70,7 @@ void SerialImuDriver::Run(DriverContext& ctx) {
         if (stream_->Reopen().ok() && stream_->SetBaud(options_.baud).ok()) break;
       }
       if (ctx.stopping()) break;
+      silence.Disarm();  // the loss is noted already
       ++counters_.reconnects;
       stats.reconnects.fetch_add(1, std::memory_order_relaxed);
       const MonoTime back = ctx.clock->Now();
@@ -81,7 +83,18 @@ void SerialImuDriver::Run(DriverContext& ctx) {
     }
     if (*n == 0) {
       if (stream_->exhausted()) break;  // replay: the simulated stream has ended
+      if (const MonoTime now = ctx.clock->Now(); silence.Quiet(now)) {
+        ++counters_.silences;
+        ctx.note(now, "imu: no data for " +
+                          std::to_string(options_.silence_timeout_ns / 1'000'000) +
+                          " ms (cable, power or device?)");
+      }
       continue;
+    }
+    if (const int64_t quiet_ns = silence.Data(capture); quiet_ns > 0) {
+      ctx.note(capture,
+               "imu: data again after " + std::to_string(quiet_ns / 1'000'000) + " ms of silence");
+      discontinuity = true;
     }
     framer->Push({buf.data(), *n}, [&](const serial_imu::FrameView& f) {
       if (counter_field) {

@@ -444,8 +444,10 @@ void UbloxDriver::Run(DriverContext& ctx) {
   held_.shrink_to_fit();
   if (!connected_) OnLost(ctx, lost_at_, lost_reason_);
 
+  SilenceWatch silence(options_.silence_timeout_ns);
   while (!ctx.stopping()) {
     if (!connected_) {
+      silence.Disarm();                 // the loss is noted already
       if (stream_->exhausted()) break;  // replay: nothing will ever come again
       TryReconnect(ctx);
       continue;
@@ -462,7 +464,16 @@ void UbloxDriver::Run(DriverContext& ctx) {
     if (*n == 0) {
       MaybeNoteGarbage(ctx, capture, false);
       if (stream_->exhausted()) break;
+      if (const MonoTime now = clock_->Now(); silence.Quiet(now)) {
+        ++counters_.silences;
+        ctx.note(now, Device() + ": no data for " + Seconds(options_.silence_timeout_ns) +
+                          " s (cable, power or receiver?)");
+      }
       continue;
+    }
+    if (const int64_t quiet_ns = silence.Data(capture); quiet_ns > 0) {
+      ctx.note(capture, Device() + ": data again after " + Seconds(quiet_ns) + " s of silence");
+      discontinuity_ = true;
     }
     last_capture_ = capture;
     framer_.Push({read_buf_.data(), *n});

@@ -48,6 +48,7 @@ std::vector<hal::SimByteStream::Chunk> Frames(const serial_imu::Layout& layout,
 struct Logged {
   std::vector<uint8_t> flags;
   std::vector<uint64_t> counters;
+  std::vector<std::pair<int64_t, std::string>> notes;
   log::StatusRecord last_status;
 };
 
@@ -87,6 +88,10 @@ Logged RunDriver(std::vector<hal::SimByteStream::Chunk> chunks, const serial_imu
       out.counters.push_back(field->Read(raw->data));
     } else if (rec.type == log::RecordType::kStatus) {
       out.last_status = *log::StatusRecord::Decode(rec.payload);
+    } else if (rec.type == log::RecordType::kNote) {
+      auto note = log::Note::Decode(rec.payload);
+      EXPECT_TRUE(note.ok());
+      if (note.ok()) out.notes.emplace_back(rec.capture.ns, std::string(note->text));
     }
   }
   return out;
@@ -138,6 +143,32 @@ TEST(SerialImuDriver, AReconnectRestartsTheCountWithoutAGap) {
   EXPECT_EQ(counters.missed_frames, 0u);
   EXPECT_EQ(log.last_status.sources[0].drops, 0u);
   EXPECT_EQ(log.flags[25], log::kFlagDiscontinuity);  // the reconnect's flag
+}
+
+// An IMU that goes quiet for 1.2 s: noted after 0.5 s, its return noted, the next frame flagged,
+// nothing counted as dropped (the counter has no gap: the device itself paused).
+TEST(SerialImuDriver, SilenceIsNotedAndTheFirstFrameAfterFlagged) {
+  auto layout = serial_imu::LoadLayout(kLayout);
+  ASSERT_TRUE(layout.ok()) << layout.status().message();
+  std::vector<uint32_t> c;
+  for (uint32_t x = 0; x < 40; ++x) c.push_back(x);
+  auto chunks = Frames(*layout, c, 1'000'000'000);
+  for (size_t k = 20; k < chunks.size(); ++k) chunks[k].arrival = chunks[k].arrival + 1'200'000'000;
+  SerialImuDriver::Counters counters;
+  const Logged log = RunDriver(std::move(chunks), *layout, &counters, TempDir("silence"));
+  ASSERT_EQ(log.counters.size(), c.size());
+  for (size_t k = 0; k < c.size(); ++k)
+    EXPECT_EQ(log.flags[k], k == 20 ? log::kFlagDiscontinuity : 0) << k;
+  EXPECT_EQ(counters.silences, 1u);
+  EXPECT_EQ(counters.counter_gaps, 0u);
+  EXPECT_EQ(log.last_status.sources[0].drops, 0u);
+  int quiet = 0, again = 0;
+  for (const auto& [t, text] : log.notes) {
+    quiet += text == "imu: no data for 500 ms (cable, power or device?)";
+    again += text == "imu: data again after 1201 ms of silence";
+  }
+  EXPECT_EQ(quiet, 1) << ::testing::PrintToString(log.notes);
+  EXPECT_EQ(again, 1) << ::testing::PrintToString(log.notes);
 }
 
 }  // namespace

@@ -362,6 +362,43 @@ TEST(UbloxDriverSim, ChecksumErrorsAndGarbageAreCountedAndReported) {
                 std::to_string(frames[2].size() + nmea.size()) + ")");
 }
 
+// A receiver that goes quiet (a pulled cable, lost power: no read error) is noted after 2 s of
+// silence, its return is noted with the length of the gap, and the first frame after it flagged.
+TEST(UbloxDriverSim, ASilentReceiverIsNotedAndTheFirstFrameAfterFlagged) {
+  VirtualClock clock(kStart);
+  SimUbloxDevice dev(&clock);
+  hal::UbxRecording rec;
+  MonoTime t = kStart + 2 * kS;
+  for (uint32_t k = 0; k < 20; ++k) {
+    if (k == 10) t = t + 5 * kS;  // 5.1 s without a byte between frames 9 and 10
+    const std::vector<uint8_t> f = ublox_testing::CountedFrame(0x01, 0x07, 92, k);
+    rec.pieces.push_back({rec.bytes.size(), f.size(), t});
+    rec.bytes.insert(rec.bytes.end(), f.begin(), f.end());
+    t = t + 100 * kMs;
+  }
+  dev.Play(hal::RecordingSource(rec));
+  TempDir dir;
+  const DriverRun r = RunSimDriver(clock, dev.stream(), M8(), dir.str());
+  ASSERT_TRUE(r.configure.ok()) << r.configure.message();
+  ASSERT_EQ(r.log.gnss.size(), 20u);  // nothing lost
+  for (size_t i = 0; i < 20; ++i)
+    EXPECT_EQ(r.log.gnss[i].flags, i == 10 ? log::kFlagDiscontinuity : 0) << i;
+  EXPECT_EQ(r.counters.silences, 1u);
+  const int64_t last = rec.pieces[9].arrival.ns, back = rec.pieces[10].arrival.ns;
+  std::vector<std::pair<int64_t, std::string>> quiet, again;
+  for (const auto& n : r.log.notes) {
+    if (n.second.find("no data for") != std::string::npos) quiet.push_back(n);
+    if (n.second.find("data again") != std::string::npos) again.push_back(n);
+  }
+  ASSERT_EQ(quiet.size(), 1u) << ::testing::PrintToString(r.log.notes);
+  EXPECT_EQ(quiet[0].second, "gnss (ublox-sim): no data for 2.000 s (cable, power or receiver?)");
+  EXPECT_GE(quiet[0].first, last + 2 * kS);
+  EXPECT_LE(quiet[0].first, last + 2 * kS + 100 * kMs);  // noticed at a read timeout (50 ms)
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].first, back);
+  EXPECT_EQ(again[0].second, "gnss (ublox-sim): data again after 5.100 s of silence");
+}
+
 TEST(UbloxDriverSim, OptionsComeFromTheGnssConfigTable) {
   GnssConfig g;
   g.model = GnssModel::kUblox6;

@@ -56,4 +56,32 @@ class Driver {
   virtual void Run(DriverContext& ctx) = 0;
 };
 
+// Notices a byte stream that went quiet: a pulled UART cable or a receiver without power gives
+// no read error, only silence. Armed by the first data; Quiet() is true once per silence, when
+// it has lasted `timeout_ns`; Data() returns how long a noticed silence lasted (0 if none).
+// Disarm() after a loss that is noted otherwise (an unplug); the next data re-arms it.
+class SilenceWatch {
+ public:
+  explicit SilenceWatch(int64_t timeout_ns) : timeout_ns_(timeout_ns) {}
+  bool Quiet(MonoTime now) {
+    if (!armed_ || silent_ || timeout_ns_ <= 0 || now - last_ < timeout_ns_) return false;
+    silent_ = true;
+    return true;
+  }
+  int64_t Data(MonoTime now) {
+    const int64_t gap = silent_ ? now - last_ : 0;
+    armed_ = true;
+    silent_ = false;
+    last_ = now;
+    return gap;
+  }
+  void Disarm() { armed_ = silent_ = false; }
+  bool silent() const { return silent_; }
+
+ private:
+  int64_t timeout_ns_;
+  bool armed_ = false, silent_ = false;
+  MonoTime last_;
+};
+
 }  // namespace dgkit::firmware

@@ -25,6 +25,9 @@ struct SerialImuDriverOptions {
   uint32_t baud = 460'800;
   int64_t read_timeout_ns = 50'000'000;
   int64_t reconnect_interval_ns = 100'000'000;
+  // No byte for this long (after the first) is noted and the next frame flagged: the IMU sends
+  // hundreds of frames a second. 0: not watched.
+  int64_t silence_timeout_ns = 500'000'000;
 };
 
 class SerialImuDriver final : public Driver {
@@ -48,6 +51,7 @@ class SerialImuDriver final : public Driver {
     uint64_t reconnects = 0;
     uint64_t counter_gaps = 0;   // frame counter steps other than +1 (the next record is flagged)
     uint64_t missed_frames = 0;  // frames those steps skipped (also the source's `drops`)
+    uint64_t silences = 0;       // times no byte came for silence_timeout_ns (cable, power?)
   };
   const Counters& counters() const { return counters_; }
 

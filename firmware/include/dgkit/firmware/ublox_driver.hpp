@@ -50,7 +50,10 @@ struct UbloxDriverOptions {
   int64_t ack_timeout_ns = 1'000'000'000;
   int64_t read_timeout_ns = 50'000'000;         // <= 100 ms: Run sees stop() this soon
   int64_t reconnect_interval_ns = 100'000'000;  // Reopen() retry period while unplugged
-  bool reconfigure_after_reconnect = true;      // a replugged receiver may have lost its setup
+  // No byte for this long (after the first) is noted and the next frame flagged: a receiver
+  // sends every second at least. 0: not watched.
+  int64_t silence_timeout_ns = 2'000'000'000;
+  bool reconfigure_after_reconnect = true;  // a replugged receiver may have lost its setup
   int64_t garbage_note_interval_ns = 10'000'000'000;  // at most one garbage note this often
   size_t ring_slots = 1024;  // large slots: > 10 s of a 10 Hz u-blox 8 stream
 };
@@ -86,6 +89,7 @@ class UbloxDriver final : public Driver {
     uint64_t held_dropped = 0;     // beyond the hold limit (counted as drops)
     uint64_t reconfigure_failures = 0;
     int64_t last_gap_ns = 0;  // length of the last unplug, loss to reopen
+    uint64_t silences = 0;    // times no byte came for silence_timeout_ns (cable, power?)
   };
   const Counters& counters() const { return counters_; }  // after Run() returned
 
