@@ -136,6 +136,7 @@ void Adis16488Driver::Run(DriverContext& ctx) {
   uint16_t last_seq = 0;
   bool discontinuity = false;
   SourceStats& stats = ctx.out->stats();
+  SilenceWatch silence(options_.silence_timeout_ns);
   while (!ctx.stopping()) {
     Result<size_t> n = data_ready_->Wait(events, options_.dr_timeout_ns);
     if (!n.ok()) {
@@ -146,7 +147,19 @@ void Adis16488Driver::Run(DriverContext& ctx) {
     if (*n == 0) {
       if (data_ready_->exhausted()) break;  // replay: the simulated source has ended
       ++counters_.dr_timeouts;
+      if (const MonoTime now = ctx.clock->Now(); silence.Quiet(now)) {
+        ++counters_.silences;
+        ctx.note(now, "imu: no data-ready edge for " +
+                          std::to_string(options_.silence_timeout_ns / 1'000'000) +
+                          " ms (cable, power or device?)");
+      }
       continue;
+    }
+    if (const int64_t quiet_ns = silence.Data(events[*n - 1].kernel_time); quiet_ns > 0) {
+      ctx.note(events[*n - 1].kernel_time, "imu: data-ready again after " +
+                                               std::to_string((quiet_ns + 500'000) / 1'000'000) +
+                                               " ms of silence");
+      discontinuity = true;
     }
     // Only the newest edge's sample is still in the output registers.
     if (*n > 1) {

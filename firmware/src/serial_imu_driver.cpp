@@ -92,8 +92,8 @@ void SerialImuDriver::Run(DriverContext& ctx) {
       continue;
     }
     if (const int64_t quiet_ns = silence.Data(capture); quiet_ns > 0) {
-      ctx.note(capture,
-               "imu: data again after " + std::to_string(quiet_ns / 1'000'000) + " ms of silence");
+      ctx.note(capture, "imu: data again after " +
+                            std::to_string((quiet_ns + 500'000) / 1'000'000) + " ms of silence");
       discontinuity = true;
     }
     framer->Push({buf.data(), *n}, [&](const serial_imu::FrameView& f) {

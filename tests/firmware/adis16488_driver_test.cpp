@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "dgkit/common/log_reader.hpp"
@@ -58,6 +59,7 @@ struct Logged {
   std::vector<int64_t> captures;
   std::vector<std::array<uint16_t, a::kSampleWordCount>> words;
   std::vector<uint8_t> flags;
+  std::vector<std::string> notes;
   log::StatusRecord last_status;
   nlohmann::json metadata;
 };
@@ -81,6 +83,10 @@ Logged ReadLog(const std::string& dir) {
       out.flags.push_back(rec.flags);
     } else if (rec.type == log::RecordType::kStatus) {
       out.last_status = *log::StatusRecord::Decode(rec.payload);
+    } else if (rec.type == log::RecordType::kNote) {
+      auto note = log::Note::Decode(rec.payload);
+      EXPECT_TRUE(note.ok());
+      if (note.ok()) out.notes.emplace_back(note->text);
     }
   }
   EXPECT_TRUE(r->damage().empty());
@@ -164,6 +170,34 @@ TEST(Adis16488Driver, SeqCntGapCountsTheMissedSamplesAndFlagsTheNextRecord) {
   EXPECT_EQ(rig.driver->counters().seq_gaps, 1u);
   EXPECT_EQ(rig.driver->counters().missed_dr, 1u);
   EXPECT_EQ(log.last_status.sources[0].drops, 1u);
+}
+
+// A data-ready line that goes quiet for 1.2 s (a cable, the IMU's power): noted after 500 ms,
+// the return noted, the first sample after it flagged; no sample is counted lost (SEQ_CNT runs on).
+TEST(Adis16488Driver, ASilentDataReadyLineIsNotedAndTheFirstSampleAfterFlagged) {
+  Stream s = MakeStream(400, 11, 1'000'000'000);
+  for (size_t k = 200; k < s.samples.size(); ++k) {
+    s.samples[k].data_ready = s.samples[k].data_ready + 1'200'000'000;
+    s.edges[k].kernel_time = s.samples[k].data_ready;
+  }
+  Rig rig(s, Adis16488DriverOptions{1, 11});
+  const std::string dir = TempDir("silence");
+  auto r = rig.Run(dir);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const Logged log = ReadLog(dir);
+  ASSERT_EQ(log.flags.size(), 400u);
+  for (size_t k = 0; k < log.flags.size(); ++k)
+    EXPECT_EQ(log.flags[k], k == 200 ? log::kFlagDiscontinuity : 0) << k;
+  EXPECT_EQ(rig.driver->counters().silences, 1u);
+  EXPECT_EQ(rig.driver->counters().missed_dr, 0u);
+  EXPECT_EQ(log.last_status.sources[0].drops, 0u);
+  const auto has = [&](const std::string& text) {
+    return std::find(log.notes.begin(), log.notes.end(), text) != log.notes.end();
+  };
+  EXPECT_TRUE(has("imu: no data-ready edge for 500 ms (cable, power or device?)"))
+      << ::testing::PrintToString(log.notes);
+  EXPECT_TRUE(has("imu: data-ready again after 1205 ms of silence"))
+      << ::testing::PrintToString(log.notes);
 }
 
 TEST(Adis16488Driver, EdgesQueuedTogetherLoseTheOlderSamplesCounted) {

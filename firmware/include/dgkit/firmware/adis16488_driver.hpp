@@ -25,6 +25,9 @@ struct Adis16488DriverOptions {
   hal::SpiWordTiming timing{4'000'000, 5, true};  // 29 x 9 us = 261 us: fits 2460 Hz
   // Max. wait for a DR edge before the thread checks for stop (and counts a DR timeout).
   int64_t dr_timeout_ns = 100'000'000;
+  // No data-ready edge for this long (after the first) is noted and the next sample flagged.
+  // 0: not watched.
+  int64_t silence_timeout_ns = 500'000'000;
 };
 
 // 29 frames × (16 bits / speed + stall): the time one sample read holds the bus.
@@ -51,6 +54,7 @@ class Adis16488Driver final : public Driver {
     uint64_t error_flags = 0;  // samples with SYS_E_FLAG != 0
     uint64_t spi_errors = 0;   // failed transfers
     uint64_t dr_timeouts = 0;  // waits of dr_timeout_ns without an edge
+    uint64_t silences = 0;     // times no edge came for silence_timeout_ns
   };
   const Counters& counters() const { return counters_; }  // after Run() returned
 
