@@ -399,7 +399,7 @@ std::optional<FrameCounterField> CounterField(const Layout& layout) {
     c.offset = f.offset;
     c.size = FieldSize(f.type);
     c.byte_order = layout.byte_order;
-    c.modulus = c.size >= 8 ? 0 : (uint64_t{1} << (8 * c.size));
+    c.modulus = uint64_t{1} << (8 * c.size);  // Validate: a counter is u8, u16, u24 or u32
     return c;
   }
   return std::nullopt;

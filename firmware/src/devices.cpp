@@ -23,20 +23,6 @@ T* Keep(Devices* d, std::unique_ptr<T> p) {
   return raw;
 }
 
-std::string RoleName(GpioRole r) {
-  switch (r) {
-    case GpioRole::kPps:
-      return "pps";
-    case GpioRole::kTrigger:
-      return "trigger";
-    case GpioRole::kHotshoe:
-      return "hotshoe";
-    case GpioRole::kOther:
-      break;
-  }
-  return "other";
-}
-
 }  // namespace
 
 std::optional<hal::UsbDeviceSelector> ParseUsbDeviceSpec(const std::string& spec) {
@@ -214,7 +200,7 @@ Result<Devices> MakeReplayDevices(ReplayInput& input, hal::VirtualClock* clock,
     }
     if (!d.gpio.count(g.name)) {
       return Status::Error(input.path + ": no edges of gpio line '" + g.name + "' (" +
-                           RoleName(g.role) + ")");
+                           GpioRoleName(g.role) + ")");
     }
   }
   return d;

@@ -10,6 +10,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/solution_io.hpp"
@@ -80,6 +83,28 @@ Eigen::Vector3d FixedMean(const std::vector<PvtSolution>& s, int* n) {
   return *n ? Eigen::Vector3d(m / *n) : m;
 }
 
+// rnx2rtkp, the peer, on the GEONET pair (L1, ECEF output, the known base position) with the
+// mode options `args`: its solutions, or nullopt when RTKLIB is not installed (tools/test.sh
+// installs it). A run that fails or writes an unreadable file is a test failure.
+std::optional<std::vector<PosRecord>> RunRnx2rtkp(const std::string& args,
+                                                  const std::string& name) {
+  if (!gnss_test::HaveTool("rnx2rtkp")) return std::nullopt;
+  const std::string out = gnss_test::TestDir("rnx2rtkp_" + name) + "/out.pos";
+  const std::string cmd = "rnx2rtkp " + args + " -f 1 -e -r " + std::to_string(kBasePos.x()) + " " +
+                          std::to_string(kBasePos.y()) + " " + std::to_string(kBasePos.z()) +
+                          " -o " + out + " " + kRover + " " + kBase + " " + kNav + " 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) {
+    ADD_FAILURE() << "failed: " << cmd;
+    return std::nullopt;
+  }
+  auto ref = ReadPos(out);
+  if (!ref.ok()) {
+    ADD_FAILURE() << ref.message();
+    return std::nullopt;
+  }
+  return std::move(*ref);
+}
+
 TEST(GnssRtk, NearestBaseEpochWithinTolerance) {
   std::vector<ObsEpoch> base(3);
   base[0].t = GpsTime::FromSeconds(1000);
@@ -119,14 +144,8 @@ TEST(GnssRtk, GeonetKinematicL1TenDegreeMaskAgreesWithRnx2rtkp) {
   REQUIRE_GEONET();
   if (!gnss_test::HaveTool("rnx2rtkp"))
     GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) not installed";
-  const std::string dir = gnss_test::TestDir("rtk_geonet_m10");
-  const std::string cmd = "rnx2rtkp -p 2 -f 1 -e -m 10 -r " + std::to_string(kBasePos.x()) + " " +
-                          std::to_string(kBasePos.y()) + " " + std::to_string(kBasePos.z()) +
-                          " -o " + dir + "/m10.pos " + kRover + " " + kBase + " " + kNav +
-                          " 2>/dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  auto ref = ReadPos(dir + "/m10.pos");
-  ASSERT_TRUE(ref.ok()) << ref.message();
+  const auto ref = RunRnx2rtkp("-p 2 -m 10", "m10");
+  ASSERT_TRUE(ref.has_value());
   int ref_fixed = 0;
   for (const auto& p : *ref) ref_fixed += p.q == 1;
   RtkOptions o;
@@ -164,18 +183,11 @@ InstantaneousResult RunInstantaneous(const Geonet& g, RtkOptions o, RtkRunStats*
   return r;
 }
 
-// rnx2rtkp -i (instantaneous AR, L1) with this mask: its fixed epoch count, or -1 without it.
+// rnx2rtkp -i (instantaneous AR, L1) with this mask: its fixed epoch count, or -1 without RTKLIB.
 int Rnx2rtkpInstantaneousFixed(int mask_deg) {
-  if (!gnss_test::HaveTool("rnx2rtkp")) return -1;
-  const std::string dir = gnss_test::TestDir("rtk_geonet_inst");
-  const std::string out = dir + "/inst" + std::to_string(mask_deg) + ".pos";
-  const std::string cmd = "rnx2rtkp -p 2 -f 1 -e -i -m " + std::to_string(mask_deg) + " -r " +
-                          std::to_string(kBasePos.x()) + " " + std::to_string(kBasePos.y()) + " " +
-                          std::to_string(kBasePos.z()) + " -o " + out + " " + kRover + " " + kBase +
-                          " " + kNav + " 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) return -1;
-  auto ref = ReadPos(out);
-  if (!ref.ok()) return -1;
+  const auto ref =
+      RunRnx2rtkp("-p 2 -i -m " + std::to_string(mask_deg), "inst" + std::to_string(mask_deg));
+  if (!ref) return -1;
   int n = 0;
   for (const auto& p : *ref) n += p.q == 1;
   return n;
@@ -274,18 +286,10 @@ TEST(GnssRtk, GeonetStaticAndDgps) {
   const double rms = std::sqrt(s2 / dg.size());
   // rnx2rtkp -p 1 on the same data: 0.770 m (docs/gnss.md); run here when installed.
   double peer_rms = -1;
-  if (gnss_test::HaveTool("rnx2rtkp")) {
-    const std::string out = gnss_test::TestDir("rtk_geonet_dgps") + "/dgps.pos";
-    const std::string cmd = "rnx2rtkp -p 1 -f 1 -e -r " + std::to_string(kBasePos.x()) + " " +
-                            std::to_string(kBasePos.y()) + " " + std::to_string(kBasePos.z()) +
-                            " -o " + out + " " + kRover + " " + kBase + " " + kNav + " 2>/dev/null";
-    if (std::system(cmd.c_str()) == 0) {
-      auto ref = ReadPos(out);
-      ASSERT_TRUE(ref.ok()) << ref.message();
-      double r2 = 0;
-      for (const auto& p : *ref) r2 += (p.r_e_m - rtk_mean).squaredNorm();
-      if (!ref->empty()) peer_rms = std::sqrt(r2 / static_cast<double>(ref->size()));
-    }
+  if (const auto ref = RunRnx2rtkp("-p 1", "dgps"); ref && !ref->empty()) {
+    double r2 = 0;
+    for (const auto& p : *ref) r2 += (p.r_e_m - rtk_mean).squaredNorm();
+    peer_rms = std::sqrt(r2 / static_cast<double>(ref->size()));
   }
   std::printf("dgps: %zu epochs, 3D RMS %.3f m from the RTK mean (rnx2rtkp -p 1: %.3f m)\n",
               dg.size(), rms, peer_rms);

@@ -64,6 +64,7 @@ TEST(GnssSmoothing, NoDivergenceAndTheNoiseOfAnNEpochFilter) {
   Scenario sc;
   std::vector<Truth> truth;
   ObsData d = Make(sc, &truth);
+  const ObsData raw = d;
   ASSERT_TRUE(HasGpsL1L2Phase(d));
   const CodeSmoothingStats st = SmoothL1CodeDivergenceFree(&d);  // 100 s at 1 s: N = 100
   EXPECT_EQ(st.window, 100);
@@ -84,7 +85,7 @@ TEST(GnssSmoothing, NoDivergenceAndTheNoiseOfAnNEpochFilter) {
   EXPECT_LT(std::abs(mean), 0.02) << mean;
   EXPECT_LT(rms, 0.045) << rms;
   EXPECT_GT(rms, 0.01) << rms;  // smoothed, not replaced by the truth
-  EXPECT_EQ(CodeError(d, truth, 0), CodeError(Make(sc, &truth), truth, 0));  // first: raw
+  EXPECT_EQ(CodeError(d, truth, 0), CodeError(raw, truth, 0));  // the first value stays raw
 }
 
 TEST(GnssSmoothing, WindowFromTheMedianIntervalAndTheTimeConstant) {
