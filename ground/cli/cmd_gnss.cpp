@@ -3,24 +3,16 @@
 // -o OUT.pos [--json FILE] [--csv FILE]`: GNSS positioning into RTKLIB's .pos layout (docs/gnss.md,
 // docs/cli.md).
 // Exit 0 ok, 1 bad input, 2 usage.
-#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.hpp"
 #include "cli/json_out.hpp"
-#include "dgkit/common/json_text.hpp"
 #include "dgkit/common/progress.hpp"
-#include "dgkit/gnss/rinex.hpp"
-#include "dgkit/gnss/rtk.hpp"
+#include "dgkit/gnss/job.hpp"
 #include "dgkit/gnss/solution_io.hpp"
-#include "dgkit/gnss/spp.hpp"
-#include "dgkit/gnss/ubx_input.hpp"
 
 namespace dgkit::cli {
 
@@ -68,8 +60,12 @@ bool ParseXyz(const std::string& text, Eigen::Vector3d* out) {
 }
 
 int RunGnss(const GnssArgs& a) {
-  const bool differential = a.mode != "single";
-  Eigen::Vector3d base_r = Eigen::Vector3d::Zero();
+  gnss::GnssJobOptions job;
+  job.mode = a.mode == "dgps"        ? gnss::GnssJobMode::kDgps
+             : a.mode == "kinematic" ? gnss::GnssJobMode::kKinematic
+             : a.mode == "static"    ? gnss::GnssJobMode::kStatic
+                                     : gnss::GnssJobMode::kSingle;
+  const bool differential = gnss::IsDifferential(job.mode);
   if (differential) {
     if (a.base.empty() || a.base_pos.empty()) {
       std::fprintf(stderr,
@@ -77,7 +73,11 @@ int RunGnss(const GnssArgs& a) {
                    a.mode.c_str());
       return kExitUsage;
     }
-    if (a.base_pos != "rinex" && a.base_pos != "single" && !ParseXyz(a.base_pos, &base_r)) {
+    if (a.base_pos == "rinex") {
+      job.base_position_from = gnss::BasePositionFrom::kRinexHeader;
+    } else if (a.base_pos == "single") {
+      job.base_position_from = gnss::BasePositionFrom::kSinglePointMean;
+    } else if (!ParseXyz(a.base_pos, &job.base_r_e_m)) {
       std::fprintf(stderr,
                    "dgkit gnss: --base-pos '%s': expected X,Y,Z (ECEF metres, near the Earth's "
                    "surface), rinex or single\n",
@@ -85,39 +85,11 @@ int RunGnss(const GnssArgs& a) {
       return kExitUsage;
     }
   }
-  gnss::UbxDecodeOptions uopt;
-  uopt.log_source = a.source;
-  std::string kind;
-  auto rover = gnss::ReadObservationInput(a.rover, uopt, &kind);
-  if (!rover.ok()) {
-    std::fprintf(stderr, "dgkit gnss: %s\n", rover.message().c_str());
-    return kExitBadInput;
-  }
-  for (const std::string& p : rover->problems) std::fprintf(stderr, "dgkit gnss: %s\n", p.c_str());
-  if (rover->obs.epochs.empty()) {
-    std::fprintf(stderr, "dgkit gnss: %s: no observation epochs\n", a.rover.c_str());
-    return kExitBadInput;
-  }
-  gnss::NavStore nav = std::move(rover->nav);
-  // Where the Klobuchar coefficients come from: the rover's own subframe 4 page 18, else the
-  // first --nav file that has them (a short capture rarely holds that page: every 12.5 min).
-  std::string iono_source = nav.iono.valid ? a.rover + " (subframe 4 page 18)" : "";
-  for (const std::string& path : a.nav) {
-    auto n = gnss::ReadRinexNav(path);
-    if (!n.ok()) {
-      std::fprintf(stderr, "dgkit gnss: %s\n", n.message().c_str());
-      return kExitBadInput;
-    }
-    const bool had_iono = nav.iono.valid;
-    nav.Merge(*n);
-    if (!had_iono && nav.iono.valid) iono_source = path;
-  }
-  if (nav.size() == 0) {
-    std::fprintf(stderr, "dgkit gnss: no GPS ephemerides in %s%s\n", a.rover.c_str(),
-                 a.nav.empty() ? " (give --nav FILE)" : " or the --nav files");
-    return kExitBadInput;
-  }
-  gnss::SppOptions o;
+  job.rover = a.rover;
+  job.nav = a.nav;
+  job.base = a.base;
+  job.ubx.log_source = a.source;
+  gnss::SppOptions& o = job.spp;
   o.elevation_mask_rad = a.elmask_deg * 3.14159265358979323846 / 180.0;
   o.iono = a.iono == "off" ? gnss::IonoModel::kOff : gnss::IonoModel::kKlobuchar;
   o.tropo = a.tropo == "off" ? gnss::TropoModel::kOff : gnss::TropoModel::kSaastamoinen;
@@ -127,82 +99,32 @@ int RunGnss(const GnssArgs& a) {
              : a.weight == "equal" ? gnss::WeightModel::kEqual
                                    : gnss::WeightModel::kElevation;
   o.raim = !a.no_raim;
-  if (o.iono == gnss::IonoModel::kKlobuchar && !nav.iono.valid) {
-    std::fprintf(stderr,
-                 "dgkit gnss: no Klobuchar coefficients in the navigation data: the ionosphere "
-                 "is not corrected\n");
-  } else if (o.iono == gnss::IonoModel::kKlobuchar) {
-    std::fprintf(stderr, "dgkit gnss: Klobuchar coefficients from %s\n", iono_source.c_str());
-  }
-  gnss::SppRunStats stats;
-  gnss::RtkRunStats rtk_stats;
-  std::vector<gnss::PvtSolution> sols;
-  gnss::RtkOptions ro;
-  if (!differential) {
-    ProgressLine line("dgkit gnss single");
-    sols = gnss::SolveSinglePointAll(rover->obs, nav, o, &stats, line.Fn());
-  } else {
-    auto base = gnss::ReadObservationInput(a.base, uopt, nullptr);
-    if (!base.ok()) {
-      std::fprintf(stderr, "dgkit gnss: %s\n", base.message().c_str());
-      return kExitBadInput;
-    }
-    for (const std::string& p : base->problems) std::fprintf(stderr, "dgkit gnss: %s\n", p.c_str());
-    if (base->obs.epochs.empty()) {
-      std::fprintf(stderr, "dgkit gnss: %s: no observation epochs\n", a.base.c_str());
-      return kExitBadInput;
-    }
-    nav.Merge(base->nav);
-    if (a.base_pos == "rinex") {
-      base_r = base->obs.header.approx_r_e_m;
-      if (!(base_r.norm() > 6.0e6 && base_r.norm() < 7.0e6)) {
-        std::fprintf(stderr,
-                     "dgkit gnss: %s: no APPROX POSITION XYZ in a RINEX header (--base-pos "
-                     "rinex); give --base-pos X,Y,Z or single\n",
-                     a.base.c_str());
-        return kExitBadInput;
-      }
-      std::fprintf(stderr,
-                   "dgkit gnss: base position from the RINEX header of %s: %.4f,%.4f,%.4f\n",
-                   a.base.c_str(), base_r.x(), base_r.y(), base_r.z());
-    } else if (a.base_pos == "single") {
-      // RTKLIB's default without -r: the mean of the base's own single point solutions. Metres
-      // off; the rover's positions carry the same error (the baseline itself is unaffected).
-      const auto base_sols = gnss::SolveSinglePointAll(base->obs, nav, o);
-      if (base_sols.empty()) {
-        std::fprintf(stderr, "dgkit gnss: %s: no single point solution of the base\n",
-                     a.base.c_str());
-        return kExitBadInput;
-      }
-      base_r.setZero();
-      for (const auto& b : base_sols) base_r += b.r_e_m;
-      base_r /= static_cast<double>(base_sols.size());
-      std::fprintf(stderr,
-                   "dgkit gnss: base position: the mean of %zu single point solutions of %s: "
-                   "%.4f,%.4f,%.4f (metres off: every rover position shares its error)\n",
-                   base_sols.size(), a.base.c_str(), base_r.x(), base_r.y(), base_r.z());
-    }
-    ro.mode = a.mode == "dgps"     ? gnss::RtkMode::kDgps
-              : a.mode == "static" ? gnss::RtkMode::kStatic
-                                   : gnss::RtkMode::kKinematic;
-    ro.elevation_mask_rad = o.elevation_mask_rad;
-    ro.instantaneous = a.instantaneous;
-    ro.min_ratio = a.ratio;
-    ro.fix_and_hold = !a.no_hold;
-    // Single-epoch partial fixing gave wrong fixes on the GEONET pair (docs/gnss.md): off there.
-    ro.partial_fix = !a.no_partial && !a.instantaneous;
-    ro.code_phase_ratio = a.code_ratio;
-    ro.min_fix_ambiguities = a.min_amb;
-    ro.par_method = a.par == "zsr" ? gnss::PartialFixMethod::kDecorrelatedSuccessRate
-                                   : gnss::PartialFixMethod::kDropLeastPrecise;
-    ro.par_success_rate = a.par_success;
-    ro.partial_min_ratio = a.par_ratio;
-    ro.tropo_rel_humidity = a.humidity;
-    ro.base_code_smoothing_s = a.base_smoothing_s;
-    ro.spp = o;
+  gnss::RtkOptions& ro = job.rtk;
+  ro.instantaneous = a.instantaneous;
+  ro.min_ratio = a.ratio;
+  ro.fix_and_hold = !a.no_hold;
+  // Single-epoch partial fixing gave wrong fixes on the GEONET pair (docs/gnss.md): off there.
+  ro.partial_fix = !a.no_partial && !a.instantaneous;
+  ro.code_phase_ratio = a.code_ratio;
+  ro.min_fix_ambiguities = a.min_amb;
+  ro.par_method = a.par == "zsr" ? gnss::PartialFixMethod::kDecorrelatedSuccessRate
+                                 : gnss::PartialFixMethod::kDropLeastPrecise;
+  ro.par_success_rate = a.par_success;
+  ro.partial_min_ratio = a.par_ratio;
+  ro.tropo_rel_humidity = a.humidity;
+  ro.base_code_smoothing_s = a.base_smoothing_s;
+  job.echo = {a.mode, a.elmask_deg, a.iono, a.tropo, a.tropo_map, a.weight, a.freq, a.par};
+
+  // The progress line lives while the job runs; the notes go to stderr as they come.
+  auto r = [&]() {
     ProgressLine line("dgkit gnss " + a.mode);
-    sols = gnss::SolveRtkAll(rover->obs, base->obs, base_r, nav, ro, &rtk_stats, line.Fn());
-    stats.epochs = rtk_stats.epochs;
+    return gnss::RunGnssJob(
+        job, [](const std::string& s) { std::fprintf(stderr, "dgkit gnss: %s\n", s.c_str()); },
+        line.Fn());
+  }();
+  if (!r.ok()) {
+    std::fprintf(stderr, "dgkit gnss: %s\n", r.message().c_str());
+    return kExitBadInput;
   }
   gnss::PosWriteOptions w;
   w.program = std::string("dgkit ver.") + DGKIT_VERSION;
@@ -211,86 +133,32 @@ int RunGnss(const GnssArgs& a) {
   for (const std::string& n : a.nav) w.input_files.push_back(n);
   w.time_format =
       a.time_format == "tow" ? gnss::PosTimeFormat::kWeekTow : gnss::PosTimeFormat::kCalendar;
-  if (Status st = gnss::WritePos(a.out, sols, w); !st.ok()) {
+  if (Status st = gnss::WritePos(a.out, r->solutions, w); !st.ok()) {
     std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
     return kExitBadInput;
   }
   if (!a.csv_path.empty()) {
-    if (Status st = gnss::WriteSolutionCsv(a.csv_path, sols); !st.ok()) {
+    if (Status st = gnss::WriteSolutionCsv(a.csv_path, r->solutions); !st.ok()) {
       std::fprintf(stderr, "dgkit gnss: %s\n", st.message().c_str());
       return kExitBadInput;
     }
   }
+  const gnss::RtkRunStats& t = r->rtk_stats;
   if (JsonToStdout(a.json_path)) {
     // The JSON is the output.
   } else if (!differential) {
-    std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(), sols.size(),
-                static_cast<unsigned long long>(stats.epochs));
+    std::printf("%s: %zu of %llu epochs solved (single point)\n", a.out.c_str(),
+                r->solutions.size(), static_cast<unsigned long long>(r->spp_stats.epochs));
   } else {
     std::printf("%s: %llu epochs: %llu fixed, %llu float, %llu dgps, %llu single (%s)\n",
-                a.out.c_str(), static_cast<unsigned long long>(rtk_stats.epochs),
-                static_cast<unsigned long long>(rtk_stats.fixed),
-                static_cast<unsigned long long>(rtk_stats.float_),
-                static_cast<unsigned long long>(rtk_stats.dgps),
-                static_cast<unsigned long long>(rtk_stats.single), a.mode.c_str());
+                a.out.c_str(), static_cast<unsigned long long>(t.epochs),
+                static_cast<unsigned long long>(t.fixed), static_cast<unsigned long long>(t.float_),
+                static_cast<unsigned long long>(t.dgps), static_cast<unsigned long long>(t.single),
+                a.mode.c_str());
   }
-  if (!a.json_path.empty()) {
-    nlohmann::json j = gnss::SolutionSummaryJson(sols, stats.epochs);
-    j["mode"] = a.mode;
-    j["rover"] = a.rover;
-    j["rover_kind"] = kind;
-    j["nav"] = a.nav;
-    j["iono_source"] = iono_source;  // empty: no Klobuchar coefficients anywhere
-    j["pos_file"] = a.out;
-    j["options"] = {{"elmask_deg", a.elmask_deg}, {"iono", a.iono},     {"tropo", a.tropo},
-                    {"tropo_map", a.tropo_map},   {"weight", a.weight}, {"raim", o.raim}};
-    j["no_solution"] = {{"too_few_satellites", stats.too_few_satellites},
-                        {"not_converged", stats.not_converged},
-                        {"chi2_rejected", stats.chi2_rejected},
-                        {"gdop_rejected", stats.gdop_rejected}};
-    if (differential) {
-      j["base"] = a.base;
-      j["base_pos"] = {base_r.x(), base_r.y(), base_r.z()};
-      j["base_pos_from"] = a.base_pos == "rinex" || a.base_pos == "single" ? a.base_pos : "given";
-      j["options"]["instantaneous"] = a.instantaneous;
-      j["options"]["freq"] = a.freq;
-      j["options"]["min_ratio"] = a.ratio;
-      j["options"]["fix_and_hold"] = ro.fix_and_hold;
-      j["options"]["partial_fix"] = ro.partial_fix;
-      j["options"]["code_ratio"] = ro.code_phase_ratio;
-      j["options"]["min_amb"] = ro.min_fix_ambiguities;
-      j["options"]["par"] = a.par;
-      j["options"]["par_success"] = a.par_success;
-      j["options"]["par_ratio"] = a.par_ratio;
-      j["options"]["humidity"] = a.humidity;
-      j["options"]["base_smoothing_s"] = a.base_smoothing_s;
-      j["rtk"] = {
-          {"epochs", rtk_stats.epochs},
-          {"fixed", rtk_stats.fixed},
-          {"float", rtk_stats.float_},
-          {"dgps", rtk_stats.dgps},
-          {"single", rtk_stats.single},
-          {"no_base_epoch", rtk_stats.no_base},
-          {"slips_lli", rtk_stats.slips_lli},
-          {"slips_doppler", rtk_stats.slips_doppler},
-          {"slips_jump", rtk_stats.slips_jump},
-          {"slips_outage", rtk_stats.slips_outage},
-          {"fixes_refused", rtk_stats.fixes_refused},
-          {"base_code_smoothed", rtk_stats.base_code_smoothed},
-          {"base_smoothing_restarts", rtk_stats.base_smoothing_restarts},
-          {"fix_rate", rtk_stats.epochs ? static_cast<double>(rtk_stats.fixed) /
-                                              static_cast<double>(rtk_stats.epochs)
-                                        : 0.0},
-          {"mean_ratio", rtk_stats.ratio_count
-                             ? rtk_stats.ratio_sum / static_cast<double>(rtk_stats.ratio_count)
-                             : 0.0}};
-    }
-    j["raim_exclusions"] = stats.raim_exclusions;
-    j["satellite_epochs_without_ephemeris"] = stats.no_ephemeris;
-    j["satellite_epochs_unhealthy"] = stats.unhealthy;
-    if (kind != "rinex") j["input_stats"] = gnss::UbxDecodeStatsToJson(rover->stats);
-    j["problems"] = rover->problems;
-    if (!WriteJsonOutput("gnss", a.json_path, j)) return kExitBadInput;
+  if (!a.json_path.empty() &&
+      !WriteJsonOutput("gnss", a.json_path, gnss::GnssJobSummaryJson(job, *r, a.out))) {
+    return kExitBadInput;
   }
   return kExitOk;
 }
