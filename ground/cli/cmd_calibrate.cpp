@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/json_out.hpp"
 #include "dgkit/calib/calibrate.hpp"
 #include "dgkit/calib/calibration_file.hpp"
 #include "dgkit/calib/image_events.hpp"
@@ -125,9 +126,7 @@ int RunCalibrate(const CalibrateArgs& a) {
   const std::string table = CalibrationTable(r);
   if (!a.table.empty())
     if (Status s = WriteText(a.table, table); !s) return Fail(s.message(), kExitBadInput);
-  if (!a.json.empty())
-    if (Status s = WriteText(a.json, CalibrationJson(r) + "\n"); !s)
-      return Fail(s.message(), kExitBadInput);
+  if (!WriteJsonText("calibrate", a.json, CalibrationJson(r))) return kExitBadInput;
   if (a.json != "-" && a.table != "-") std::printf("%s", table.c_str());
   return kExitOk;
 }
@@ -166,7 +165,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_flag("--no-priors", args->no_priors, "do not use the payload's mounting as priors");
   sub->add_option("--flight", args->flight, "name of the flight for the outputs (default: --pos)");
   sub->add_option("-o,--out", args->out, "calibration TOML to write")->required();
-  sub->add_option("--json", args->json, "calibrate.json (- = stdout)");
+  AddJsonOption(sub, &args->json, "calibrate.json");
   sub->add_option("--table", args->table, "the Table 1 text (- = stdout)");
   sub->callback([args, exit_code] { *exit_code = RunCalibrate(*args); });
 }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/json_out.hpp"
 #include "dgkit/calib/calibration_file.hpp"
 #include "dgkit/calib/image_events.hpp"
 #include "dgkit/dg/exports.hpp"
@@ -107,16 +108,8 @@ int RunGeoref(GeorefArgs& a) {
                "dgkit georef: %zu images georeferenced, %zu left out (calibration %s, dt %.6f s)\n",
                r->eops.size(), r->left_out.size(), cal.method.c_str(), cal.dt_s);
   for (const auto& f : files.value()) std::fprintf(summary, "  %s\n", f.c_str());
-  if (!a.json.empty()) {
-    const std::string j = dg::GeorefJson(r.value(), files.value());
-    if (a.json == "-") {
-      std::fputs(j.c_str(), stdout);
-    } else {
-      std::ofstream jf(a.json);
-      if (!jf) return Fail(a.json + ": cannot open for writing", kExitBadInput);
-      jf << j;
-    }
-  }
+  if (!a.json.empty() && !WriteJsonText("georef", a.json, dg::GeorefJson(r.value(), files.value())))
+    return kExitBadInput;
   return kExitOk;
 }
 
@@ -148,7 +141,7 @@ void AddGeorefCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--colmap", a->ex.colmap_dir, "COLMAP text model directory (m frame)");
   sub->add_option("--geojson", a->ex.geojson, "GeoJSON of the photo centres");
   sub->add_option("--kml", a->ex.kml, "KML of the photo centres");
-  sub->add_option("--json", a->json, "JSON summary (- = stdout)");
+  AddJsonOption(sub, &a->json);
   sub->callback([a, exit_code] { *exit_code = RunGeoref(*a); });
 }
 

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/json_out.hpp"
 #include "dgkit/calib/image_events.hpp"
 #include "dgkit/calib/image_match.hpp"
 
@@ -70,16 +71,8 @@ int RunMatch(const MatchArgs& a) {
   if (Status st = calib::WriteImageEvents(a.out, r->image_events); !st.ok())
     return Fail(st.message());
   if (!a.quiet) std::cout << calib::MatchReportText(*r) << std::flush;
-  if (!a.json.empty()) {
-    const std::string text = calib::MatchReportJson(*r);
-    if (a.json == "-") {
-      std::cout << text << std::flush;
-    } else {
-      std::ofstream f(a.json);
-      f << text;
-      if (!f.good()) return Fail(a.json + ": cannot write");
-    }
-  }
+  if (!a.json.empty() && !WriteJsonText("match", a.json, calib::MatchReportJson(*r)))
+    return kExitBadInput;
   return kExitOk;
 }
 
@@ -95,7 +88,7 @@ void AddMatchCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("-o,--out", a->out,
                   "image events CSV (image_id,trigger_seq,t_trigger_gps_s,t_hotshoe_gps_s)")
       ->required();
-  cmd->add_option("--json", a->json, "the count report as JSON to FILE (- = stdout)");
+  AddJsonOption(cmd, &a->json, "the count report");
   cmd->add_option("--trigger-line", a->trigger_line, "name of the trigger line")
       ->capture_default_str();
   cmd->add_option("--hotshoe-line", a->hotshoe_line, "name of the hot-shoe line")

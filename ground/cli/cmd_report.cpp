@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/json_out.hpp"
 #include "dgkit/common/json_text.hpp"
 #include "dgkit/photo/files.hpp"
 #include "dgkit/pos/map_frame.hpp"
@@ -88,16 +89,7 @@ int RunReport(const ReportArgs& a) {
     in.points_file = a.points;
   }
   const nlohmann::json r = report::BuildReport(in);
-  if (!a.json.empty()) {
-    const std::string text = JsonText(r, 1) + "\n";
-    if (a.json == "-") {
-      std::fwrite(text.data(), 1, text.size(), stdout);
-    } else {
-      std::ofstream f(a.json, std::ios::binary);
-      f << text;
-      if (!f) return Fail(a.json + ": cannot write", kExitBadInput);
-    }
-  }
+  if (!WriteJsonOutput("report", a.json, r, 1)) return kExitBadInput;
   if (!a.out.empty()) {
     auto html = report::RenderHtml(r);
     if (!html.ok()) return Fail(html.message(), kExitBadInput);
@@ -128,7 +120,7 @@ void AddReportCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--origin", args->origin, "mapping frame origin LAT,LON,H");
   sub->add_option("--title", args->title, "page title");
   sub->add_option("-o,--out", args->out, "HTML page to write");
-  sub->add_option("--json", args->json, "report.json to write (- = stdout)");
+  AddJsonOption(sub, &args->json, "report.json");
   sub->callback([args, exit_code] { *exit_code = RunReport(*args); });
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/json_out.hpp"
 #include "dgkit/dg/verify.hpp"
 
 namespace dgkit::cli {
@@ -93,13 +94,7 @@ int RunVerify(const VerifyArgs& a) {
   if (!a.json.empty()) {
     auto j = dg::VerifyJson(r.value(), a.compare);
     if (!j.ok()) return Fail(j.message(), kExitBadInput);
-    if (a.json == "-") {
-      std::fputs(j->c_str(), stdout);
-    } else {
-      std::ofstream jf(a.json);
-      if (!jf) return Fail(a.json + ": cannot open for writing", kExitBadInput);
-      jf << j.value();
-    }
+    if (!WriteJsonText("verify", a.json, j.value())) return kExitBadInput;
   } else if (!a.compare.empty()) {
     auto j = dg::VerifyJson(r.value(), a.compare);
     if (!j.ok()) return Fail(j.message(), kExitBadInput);
@@ -130,7 +125,7 @@ void AddVerifyCommand(CLI::App& app, int* exit_code) {
                   "time constant of the POS error correlation between images (default 10 s)");
   sub->add_option("--name", a->name, "run name in the table (e.g. UAV-ADIS-300)");
   sub->add_option("-o,--out", a->out, "write the table here too");
-  sub->add_option("--json", a->json, "verify.json (- = stdout)");
+  AddJsonOption(sub, &a->json, "verify.json");
   sub->callback([a, exit_code] { *exit_code = RunVerify(*a); });
 }
 

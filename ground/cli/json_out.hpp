@@ -45,4 +45,23 @@ inline bool WriteJsonOutput(const char* cmd, const std::string& path, const nloh
   return true;
 }
 
+// The same for a summary a library already serialised (`text`, one JSON document); a newline is
+// added when it has none.
+inline bool WriteJsonText(const char* cmd, const std::string& path, const std::string& text) {
+  if (path.empty()) return true;
+  const bool newline = text.empty() || text.back() != '\n';
+  if (path == "-") {
+    std::cout << text << (newline ? "\n" : "");
+    std::cout.flush();
+    return static_cast<bool>(std::cout);
+  }
+  std::ofstream f(path, std::ios::binary);
+  if (f) f << text << (newline ? "\n" : "");
+  if (!f) {
+    std::fprintf(stderr, "dgkit %s: %s: cannot write\n", cmd, path.c_str());
+    return false;
+  }
+  return true;
+}
+
 }  // namespace dgkit::cli
