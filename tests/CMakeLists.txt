@@ -28,6 +28,8 @@ function(dgkit_add_test)
 endfunction()
 
 dgkit_add_test(NAME common_time_test SOURCES common/time_test.cpp LIBS dgkit::common LABELS unit)
+dgkit_add_test(NAME common_gps_seconds_test SOURCES common/gps_seconds_test.cpp LIBS dgkit::common
+               LABELS unit)
 dgkit_add_test(NAME common_progress_test SOURCES common/progress_test.cpp LIBS dgkit::common LABELS unit)
 dgkit_add_test(NAME common_bytes_test SOURCES common/bytes_test.cpp LIBS dgkit::common LABELS unit)
 dgkit_add_test(NAME common_rotation_test SOURCES common/rotation_test.cpp LIBS dgkit::common LABELS unit)

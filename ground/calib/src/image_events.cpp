@@ -6,46 +6,18 @@
 #include <set>
 
 #include "dgkit/common/csv.hpp"
+#include "dgkit/common/gps_seconds.hpp"
 
 namespace dgkit::calib {
 
 namespace {
 
-// GPS seconds with 9 decimals, exact to the nanosecond (no double rounding).
-std::string Seconds(GpsTime t) {
-  const long long s = t.ns >= 0 ? t.ns / 1000000000LL : -((-t.ns + 999999999LL) / 1000000000LL);
-  const long long frac = t.ns - s * 1000000000LL;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%lld.%09lld", s, frac);
-  return buf;
-}
-
-// Parses "SSSS.fffffffff" exactly to the nanosecond.
+// A GPS-seconds field of the file (gps_seconds.hpp), or the error naming the file, line and field.
 Result<GpsTime> ParseSeconds(const std::string& text, const std::string& where,
                              const std::string& field) {
-  const auto bad = [&] {
-    return Status::Error(where + ": field '" + field + "': '" + text +
-                         "' is not GPS seconds (digits, optionally '.' and up to 9 decimals)");
-  };
-  size_t i = 0;
-  bool negative = false;
-  if (i < text.size() && (text[i] == '-' || text[i] == '+')) negative = text[i++] == '-';
-  long long whole = 0, frac = 0;
-  int whole_digits = 0, frac_digits = 0;
-  for (; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, ++whole_digits) {
-    if (whole_digits >= 11) return bad();
-    whole = whole * 10 + (text[i] - '0');
-  }
-  if (i < text.size() && text[i] == '.') {
-    for (++i; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, ++frac_digits) {
-      if (frac_digits >= 9) return bad();
-      frac = frac * 10 + (text[i] - '0');
-    }
-  }
-  if (i != text.size() || whole_digits + frac_digits == 0) return bad();
-  for (int k = frac_digits; k < 9; ++k) frac *= 10;
-  const long long ns = whole * 1000000000LL + frac;
-  return GpsTime::FromNs(negative ? -ns : ns);
+  if (const auto t = ParseGpsSeconds(text)) return *t;
+  return Status::Error(where + ": field '" + field + "': '" + text +
+                       "' is not GPS seconds (digits, optionally '.' and up to 9 decimals)");
 }
 
 }  // namespace
@@ -86,8 +58,8 @@ Status WriteImageEvents(const std::string& path, const std::vector<ImageEvent>& 
   if (!out) return Status::Error(path + ": cannot write");
   out << "image_id,trigger_seq,t_trigger_gps_s,t_hotshoe_gps_s\n";
   for (const ImageEvent& e : events) {
-    out << e.image_id << ',' << e.trigger_seq << ',' << Seconds(e.t_trigger) << ','
-        << (e.t_hotshoe ? Seconds(*e.t_hotshoe) : std::string()) << '\n';
+    out << e.image_id << ',' << e.trigger_seq << ',' << FormatGpsSeconds(e.t_trigger) << ','
+        << (e.t_hotshoe ? FormatGpsSeconds(*e.t_hotshoe) : std::string()) << '\n';
   }
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();

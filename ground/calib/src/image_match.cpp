@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dgkit/common/csv.hpp"
+#include "dgkit/common/gps_seconds.hpp"
 #include "dgkit/common/json_text.hpp"
 
 namespace dgkit::calib {
@@ -23,29 +24,6 @@ constexpr double kFineMarginS = 0.05;
 
 double Sec(GpsTime t) {
   return static_cast<double>(t.ns) * kNsToS;
-}
-
-// "SSSS.fffffffff" exactly to the nanosecond (the `dgkit events` format).
-std::optional<GpsTime> ParseGpsSeconds(const std::string& text) {
-  size_t i = 0;
-  bool negative = false;
-  if (i < text.size() && (text[i] == '-' || text[i] == '+')) negative = text[i++] == '-';
-  long long whole = 0, frac = 0;
-  int whole_digits = 0, frac_digits = 0;
-  for (; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, ++whole_digits) {
-    if (whole_digits >= 11) return std::nullopt;
-    whole = whole * 10 + (text[i] - '0');
-  }
-  if (i < text.size() && text[i] == '.') {
-    for (++i; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i, ++frac_digits) {
-      if (frac_digits >= 9) return std::nullopt;
-      frac = frac * 10 + (text[i] - '0');
-    }
-  }
-  if (i != text.size() || whole_digits + frac_digits == 0) return std::nullopt;
-  for (int k = frac_digits; k < 9; ++k) frac *= 10;
-  const long long ns = whole * 1000000000LL + frac;
-  return GpsTime::FromNs(negative ? -ns : ns);
 }
 
 double Median(std::vector<double> v) {

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <map>
 
+#include "dgkit/common/gps_seconds.hpp"
+
 namespace dgkit::io {
 
 std::vector<EdgeRow> ListEdges(const ClockInputs& in, const ClockModel& model,
@@ -34,14 +36,6 @@ std::vector<EdgeRow> ListEdges(const ClockInputs& in, const ClockModel& model,
     return a.source < b.source;
   });
   return rows;
-}
-
-std::string FormatGpsSeconds(GpsTime t) {
-  const int64_t s = t.ns >= 0 ? t.ns / kNsPerSecond : -((-t.ns + kNsPerSecond - 1) / kNsPerSecond);
-  const int64_t f = t.ns - s * kNsPerSecond;
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%" PRId64 ".%09" PRId64, s, f);
-  return buf;
 }
 
 Status WriteEventsCsv(const std::string& path, const std::vector<EdgeRow>& rows) {

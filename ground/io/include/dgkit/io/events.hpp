@@ -32,8 +32,6 @@ struct EventsOptions {
 
 std::vector<EdgeRow> ListEdges(const ClockInputs& inputs, const ClockModel& model,
                                const EventsOptions& options = {});
-// GPS seconds with nine decimals, exact from the integer ns.
-std::string FormatGpsSeconds(GpsTime t);
 Status WriteEventsCsv(const std::string& path, const std::vector<EdgeRow>& rows);
 nlohmann::json ClockReportJson(const ClockReport& report);
 nlohmann::json EventsSummaryJson(const std::vector<EdgeRow>& rows, const ClockReport& report);
