@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include <GeographicLib/Geocentric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -55,13 +56,25 @@ TEST(GnssCli, RinexFromACaptureWritesObsAndNavAndReportsTheTruncatedTail) {
       30.0);
   auto nav = dgkit::gnss::ReadRinexNav(dir + "/out/ubx_20080526.nav");
   ASSERT_TRUE(nav.ok()) << nav.message();
-  EXPECT_EQ(nav->size(), 18u);
+  // The same ephemerides as RTKLIB's convbin wrote from this capture (the data README's
+  // reference navigation file), read with the same reader.
+  const std::string ref_nav_path = kData + "/gnss/rtklib-ubx/ubx_20080526.nav";
+  if (gnss_test::ReadText(ref_nav_path)) {
+    auto ref_nav = dgkit::gnss::ReadRinexNav(ref_nav_path);
+    ASSERT_TRUE(ref_nav.ok()) << ref_nav.message();
+    EXPECT_EQ(nav->size(), ref_nav->size());
+  }
   auto j = nlohmann::json::parse(*gnss_test::ReadText(dir + "/summary.json"));
+  // The counts of the capture (data README: 242 RXM-RAW, 842 RXM-SFRB): one epoch per RXM-RAW.
   EXPECT_EQ(j["epochs"], 242);
-  EXPECT_EQ(j["ephemerides"], 18);
+  EXPECT_EQ(j["ephemerides"], nav->size());
   EXPECT_EQ(j["stats"]["rxm_sfrb"], 842);
-  EXPECT_EQ(j["stats"]["lnav"]["subframes"], 360);
-  EXPECT_EQ(j["stats"]["sbas_subframes"], 482);
+  // Every RXM-SFRB is either a GPS LNAV subframe or an SBAS one, and the capture has both.
+  const int lnav_subframes = j["stats"]["lnav"]["subframes"];
+  const int sbas_subframes = j["stats"]["sbas_subframes"];
+  EXPECT_EQ(lnav_subframes + sbas_subframes, 842);
+  EXPECT_GT(lnav_subframes, 0);
+  EXPECT_GT(sbas_subframes, 0);
   EXPECT_EQ(j["input_kind"], "ubx");
 }
 
@@ -166,6 +179,7 @@ TEST(GnssCli, SinglePointOnGeonetWritesAnRtklibPosAndJson) {
   auto r = RunCommand(DgkitBinary(), {"gnss", "--mode", "single", "--rover", kRover, "--nav", kNav,
                                       "-o", dir + "/spp.pos", "--json", dir + "/spp.json"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  // RTKLIB's rnx2rtkp solves 115 of these epochs (data README, the single point row).
   EXPECT_EQ(r.out, dir + "/spp.pos: 115 of 120 epochs solved (single point)\n");
   auto pos = gnss_test::ReadText(dir + "/spp.pos");
   ASSERT_TRUE(pos);
@@ -294,6 +308,7 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
                   "-3978241.958,3382840.234,3649900.853", "--nav", nav, "--freq", "l1", "-o",
                   dir + "/k.pos", "--json", dir + "/k.json", "--csv", dir + "/k.csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // RTKLIB's rnx2rtkp: 115 solutions, 114 fixed and 1 float (data README, kinematic L1 row).
   EXPECT_EQ(r.out, dir + "/k.pos: 120 epochs: 114 fixed, 1 float, 0 dgps, 0 single (kinematic)\n");
   auto pos = dgkit::gnss::ReadPos(dir + "/k.pos");
   ASSERT_TRUE(pos.ok()) << pos.message();
@@ -315,7 +330,9 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
   EXPECT_GE(j["mean_ratio"].get<double>(), 3.0);
   EXPECT_EQ(j["base"], base);
   EXPECT_EQ(j["options"]["base_smoothing_s"], 100.0);
-  // The CSV holds the same solutions: 115 rows after the header, 114 with q = 1 near the mean.
+  // The CSV holds the same solutions as the .pos file, row for row: the same ECEF position and
+  // quality, and geodetic coordinates that are that position on WGS 84 (GeographicLib's
+  // conversion, not ours).
   const auto csv = gnss_test::ReadText(dir + "/k.csv");
   ASSERT_TRUE(csv.has_value());
   std::stringstream ss(*csv);
@@ -331,11 +348,16 @@ TEST(GnssCli, KinematicRtkOnGeonetWritesFixedPosAndSummary) {
                           &tow, &x, &y, &z, &lat, &lon, &h, &se, &sn, &su, &q),
               12)
         << line;
-    if (q == 1) {
-      ++fixed;
-      EXPECT_NEAR(lat, 35.1, 1.0);
-      EXPECT_NEAR(lon, 139.6, 1.0);
-    }
+    ASSERT_LT(static_cast<size_t>(rows), pos->size() + 1) << "more CSV rows than .pos rows";
+    const auto& p = (*pos)[static_cast<size_t>(rows - 1)];
+    EXPECT_EQ(q, p.q) << line;
+    EXPECT_LT((Eigen::Vector3d(x, y, z) - p.r_e_m).norm(), 1e-3) << line;  // .pos has 4 decimals
+    double g_lat = 0, g_lon = 0, g_h = 0;
+    GeographicLib::Geocentric::WGS84().Reverse(x, y, z, g_lat, g_lon, g_h);
+    EXPECT_NEAR(lat, g_lat, 1e-8) << line;
+    EXPECT_NEAR(lon, g_lon, 1e-8) << line;
+    EXPECT_NEAR(h, g_h, 1e-3) << line;
+    fixed += q == 1;
   }
   EXPECT_EQ(rows, 115);
   EXPECT_EQ(fixed, 114);

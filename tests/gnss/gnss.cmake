@@ -13,7 +13,8 @@ if(TARGET dgkit_gnss)
   add_dependencies(gnss_sfrbx_realdata_test dgkit)
   # Runs the built dgkit binary.
   dgkit_add_test(NAME gnss_cli_test SOURCES gnss/cli_test.cpp
-                 LIBS dgkit::gnss nlohmann_json::nlohmann_json LABELS integration realdata)
+                 LIBS dgkit::gnss nlohmann_json::nlohmann_json GeographicLib::GeographicLib
+                 LABELS integration realdata)
   add_dependencies(gnss_cli_test dgkit)
 endif()
 
