@@ -98,7 +98,7 @@ Figures Solve(const std::string& name, const std::string& scenario_text) {
   // and convbin resolves it against today's date, so a 2005 flight decodes 19.6 years late: toe
   // and toc are compared modulo 1024 weeks.
   {
-    namespace g = dgkit::dgsim;
+    namespace g = dgsim::gnss;
     auto conv = g::ReadRinexNav(dir + "/rover.nav");
     auto ours = g::ReadRinexNav(dir + "/base/base.nav");
     EXPECT_TRUE(conv.ok() && ours.ok());
@@ -207,7 +207,7 @@ TEST(DgsimRtklib, HumidSmokeFlightBiasesRtklibHeightsAsPredicted) {
   EXPECT_GE(f.fixed, 0.95 * f.epochs);
   EXPECT_EQ(f.wrong_fixes, 0);
   // The simulator's own model: zenith wet delay at the base (25 m) minus at 325 m.
-  namespace g = dgkit::dgsim;
+  namespace g = dgsim::gnss;
   const g::Geodetic ground{23.0 * M_PI / 180, 120.22 * M_PI / 180, 25.0};
   const g::Geodetic air{23.0 * M_PI / 180, 120.22 * M_PI / 180, 325.0};
   const double dzwd =

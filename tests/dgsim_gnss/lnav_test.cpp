@@ -19,7 +19,7 @@
 #include <set>
 
 using namespace dgkit;
-using namespace dgkit::dgsim;
+using namespace dgsim::gnss;
 
 namespace {
 

@@ -16,7 +16,7 @@
 #include <sstream>
 
 using namespace dgkit;
-using namespace dgkit::dgsim;
+using namespace dgsim::gnss;
 
 namespace {
 

@@ -17,7 +17,7 @@
 #include <sstream>
 
 using namespace dgkit;
-using namespace dgkit::dgsim;
+using namespace dgsim::gnss;
 using namespace dgsim_test;
 
 namespace {

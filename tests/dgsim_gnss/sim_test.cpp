@@ -12,7 +12,7 @@
 #include <filesystem>
 
 using namespace dgkit;
-using namespace dgkit::dgsim;
+using namespace dgsim::gnss;
 using namespace dgsim_test;
 
 namespace {

@@ -11,20 +11,20 @@
 namespace dgsim_test {
 
 using dgkit::GpsTime;
-using dgkit::dgsim::AntennaState;
-using dgkit::dgsim::AntennaTrajectory;
-using dgkit::dgsim::Geodetic;
+using dgsim::gnss::AntennaState;
+using dgsim::gnss::AntennaTrajectory;
+using dgsim::gnss::Geodetic;
 
 inline constexpr double kLat0 = 23.0 * M_PI / 180, kLon0 = 120.2 * M_PI / 180, kGroundH = 20.0;
 
 // Local ENU frame at the origin (lat0, lon0, ground height).
 inline Eigen::Vector3d OriginEcef() {
   const Geodetic g{kLat0, kLon0, kGroundH};
-  return dgkit::dgsim::GeodeticToEcef(g);
+  return dgsim::gnss::GeodeticToEcef(g);
 }
 struct Enu {
   Eigen::Vector3d origin_e = OriginEcef();
-  Eigen::Matrix3d R_e_enu = dgkit::dgsim::EcefToEnuRotation(kLat0, kLon0);
+  Eigen::Matrix3d R_e_enu = dgsim::gnss::EcefToEnuRotation(kLat0, kLon0);
   Eigen::Vector3d ToEcef(const Eigen::Vector3d& p_enu) const {
     return origin_e + R_e_enu.transpose() * p_enu;
   }

@@ -12,7 +12,6 @@
 
 namespace dgsim {
 
-namespace gnss = dgkit::dgsim;
 
 dgkit::Result<std::vector<ByteChunk>> UartChunks(const std::vector<double>& t_send,
                                                  const std::vector<int64_t>& length, int64_t baud,

@@ -12,7 +12,7 @@
 #include <map>
 #include <set>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 namespace {
 
 constexpr uint64_t kStreamPvt = 10, kStreamPps = 11, kStreamMarks = 12;
@@ -330,4 +330,4 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
   return res;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 namespace {
 
 // Integer count of a value in units of its LSB (2^scale_exp), to the nearest.
@@ -329,4 +329,4 @@ LnavSubframe BuildLnavSubframe(const LnavSource& src, GpsTime start, int d29s, i
   return sf;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 Geodetic EcefToGeodetic(const Eigen::Vector3d& r) {
   const double e2 = kWgs84F * (2 - kWgs84F);
@@ -185,4 +185,4 @@ uint64_t StreamSeed(uint64_t seed, uint64_t a, uint64_t b, uint64_t c) {
   return h;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

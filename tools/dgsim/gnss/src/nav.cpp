@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 namespace {
 
 std::string Trim(const std::string& s) {
@@ -391,4 +391,4 @@ const LnavEphemeris* SelectEphemeris(const NavData& nav, int prn, GpsTime t) {
   return best ? best : nearest;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

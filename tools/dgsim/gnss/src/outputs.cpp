@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 namespace {
 
 using bytes::AppendLE;
@@ -250,4 +250,4 @@ std::string FormatRinex3ObsEpoch(const SimEpoch& ep) {
   return o;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 namespace {
 
 constexpr uint64_t kStreamSat = 1, kStreamClock = 2, kStreamBias = 3;
@@ -248,4 +248,4 @@ SimEpoch ReceiverSimulator::Next(const AntennaTrajectory& trajectory) {
   return ep;
 }
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 enum class UbloxGeneration { kUblox6, kUbloxM8 };
 
@@ -93,4 +93,4 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& config, const AntennaTra
 Status WriteFile(const std::string& path, const std::string& text);
 Status WriteFile(const std::string& path, const std::vector<uint8_t>& bytes);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -15,7 +15,7 @@
 #include <array>
 #include <cstdint>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 // The ephemeris with every field rounded to its LNAV LSB (what the satellite can broadcast),
 // so that the simulator's truth, the subframes and the written RINEX agree exactly.
@@ -53,4 +53,4 @@ struct LnavSource {
 LnavSubframe BuildLnavSubframe(const LnavSource& src, GpsTime start, int d29_star = 0,
                                int d30_star = 0);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <random>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 inline constexpr double kGpsPi = 3.1415926535898;              // IS-GPS-200 value of pi
 inline constexpr double kMuEarth = 3.986005e14;                // m^3/s^2 (IS-GPS-200)
@@ -80,4 +80,4 @@ class Rng {
 // satellites, receivers and purposes never overlap and adding one does not move the others.
 uint64_t StreamSeed(uint64_t seed, uint64_t a, uint64_t b = 0, uint64_t c = 0);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

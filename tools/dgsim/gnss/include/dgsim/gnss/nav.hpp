@@ -7,14 +7,13 @@
 // semicircles; the subframe encoder converts).
 #pragma once
 
-#include <dgkit/common/error.hpp>
-#include <dgkit/common/time.hpp>
+#include "dgsim/gnss/dgkit_names.hpp"
 
 #include <array>
 #include <string>
 #include <vector>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 // One GPS LNAV ephemeris (subframes 1-3), in RINEX units.
 struct LnavEphemeris {
@@ -87,4 +86,4 @@ NavData ShiftNav(const NavData& nav, const NavTimeShift& shift);
 // |t - toe| <= 2 h preferred; nullptr when there is none within 4 h of toe.
 const LnavEphemeris* SelectEphemeris(const NavData& nav, int prn, GpsTime t);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

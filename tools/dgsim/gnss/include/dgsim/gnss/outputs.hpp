@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 // UBX class/id pairs used here.
 inline constexpr uint8_t kUbxClsRxm = 0x02, kUbxIdRxmRaw = 0x10, kUbxIdRxmSfrb = 0x11,
@@ -64,4 +64,4 @@ struct RinexObsHeaderInfo {
 std::string FormatRinex3ObsHeader(const RinexObsHeaderInfo& info);
 std::string FormatRinex3ObsEpoch(const SimEpoch& ep);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss

@@ -24,7 +24,7 @@
 #include <map>
 #include <vector>
 
-namespace dgkit::dgsim {
+namespace dgsim::gnss {
 
 // The antenna phase centre at a GPS time.
 struct AntennaState {
@@ -188,4 +188,4 @@ double SatelliteRangeBiasM(uint64_t seed, int prn, double sigma_m);
 // The PRNs present in the ephemerides.
 std::vector<int> NavPrns(const NavData& nav);
 
-}  // namespace dgkit::dgsim
+}  // namespace dgsim::gnss
