@@ -181,8 +181,10 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
   std::mt19937_64 rng(20261214);
   std::uniform_int_distribution<int> delay_ms(150, 900);
   int64_t worst_loss_ns = 0;
+  int not_started = 0;
   for (int trial = 0; trial < 100; ++trial) {
-    const std::string out = Root() + "/kill-" + std::to_string(trial);
+    const std::string out =
+        Root() + "/kill-" + std::to_string(trial) + "-" + std::to_string(not_started);
     // Paced at 10x: 200 ms of capture time is 20 ms of wall time.
     const std::string progress = out + ".progress";
     const pid_t pid =
@@ -201,6 +203,14 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended before the kill";
+    // On a loaded machine the kill can come before the daemon has begun the replay (no progress
+    // yet, no output directory): nothing was captured, so nothing can have been lost. Such a
+    // trial is drawn again, a bounded number of times, so that 100 kills land in a running replay.
+    if (progress_ns == 0 && !std::filesystem::exists(out)) {
+      ASSERT_LT(++not_started, 100) << "the daemon did not start its replay within 900 ms";
+      --trial;
+      continue;
+    }
     const ReadBack got = Read(out);
     ASSERT_TRUE(got.error.empty()) << "trial " << trial << ": " << got.error;
     EXPECT_EQ(got.damage, 0u) << "trial " << trial;
@@ -222,7 +232,10 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
     fs::remove(progress);
   }
   RecordProperty("worst_loss_ms", std::to_string(worst_loss_ns / 1'000'000));
-  std::printf("worst loss over 100 kills: %.1f ms of capture time\n", worst_loss_ns / 1e6);
+  std::printf(
+      "worst loss over 100 kills: %.1f ms of capture time (%d kills before the replay began, drawn "
+      "again)\n",
+      worst_loss_ns / 1e6, not_started);
 }
 
 TEST_F(Faults, SigtermDrainsEveryRingAndClosesCleanly) {
