@@ -4,6 +4,10 @@ if(TARGET dgkit_photo)
                  LABELS unit)
   dgkit_add_test(NAME photo_ba_test SOURCES photo/photo_ba_test.cpp LIBS dgkit::photo
                  LABELS unit)
+  # DBAT's Strasbourg block (tests/photo/data/dbat_sxb, BSD-style licence) vs DBAT's report;
+  # more variants with DGKIT_DBAT_DIR=<DBAT checkout> (must-show 5).
+  dgkit_add_test(NAME photo_dbat_test SOURCES photo/photo_dbat_test.cpp LIBS dgkit::photo
+                 LABELS unit)
 endif()
 if(TARGET dgkit_photo AND TARGET dgkit)
   # Runs the built dgkit binary.

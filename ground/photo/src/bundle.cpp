@@ -14,6 +14,7 @@
 
 #include "costs.hpp"
 #include "dgkit/photo/resection.hpp"
+#include "schur_covariance.hpp"
 
 namespace dgkit::photo {
 
@@ -153,33 +154,87 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   std::vector<std::vector<size_t>> image_obs(n_img);
   for (size_t k = 0; k < obs.size(); ++k)
     if (point_used[obs[k].point]) image_obs[obs[k].image].push_back(k);
-  auto intersect_all = [&]() {
-    for (size_t j = 0; j < pts.size(); ++j) {
-      auto& p = pts[j];
-      if (p.known || !point_used[j]) continue;
-      std::vector<IntersectionRay> rays;
-      for (size_t k : p.obs) {
-        if (!oriented[obs[k].image]) continue;
-        rays.push_back({FromBlock(image_ids[obs[k].image], eop[obs[k].image]),
-                        observations[obs[k].index].colrow_px, obs[k].sigma_px});
+  // Initial intersection of a point from its rays in the oriented images: the point closest to
+  // the rays, then the worst ray dropped while a ray's image residual exceeds `kInitThresholdPx`
+  // (a mismatch among the rays) and more than 2 are left; needs 2 rays >= kInitMinAngleDeg apart.
+  std::vector<Eigen::Matrix3d> R_c_m(n_img);
+  auto set_oriented = [&](int i, const Eop6& e) {
+    eop[i] = e;
+    oriented[i] = true;
+    R_c_m[i] = rot::MatrixFromOpk({e[0], e[1], e[2]});
+  };
+  double sigma_med_px = 1.0;
+  {
+    std::vector<double> sg;
+    for (const auto& o : obs) sg.push_back(o.sigma_px);
+    std::nth_element(sg.begin(), sg.begin() + sg.size() / 2, sg.end());
+    sigma_med_px = sg[sg.size() / 2];
+  }
+  const double kInitThresholdPx = std::max(3.0, 8.0 * sigma_med_px);
+  const double kInitMinAngleDeg = 1.0;
+  auto intersect_point = [&](size_t j) {
+    auto& p = pts[j];
+    struct R {
+      size_t k;
+      Eigen::Vector3d d, C;
+    };
+    std::vector<R> rays;
+    for (size_t k : p.obs) {
+      const int i = obs[k].image;
+      if (!oriented[i]) continue;
+      rays.push_back({k, R_c_m[i] * camera.RayCamera(obs[k].mm),
+                      Eigen::Vector3d(eop[i][3], eop[i][4], eop[i][5])});
+    }
+    while (rays.size() >= 2) {
+      Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      double min_cos = 1;
+      for (const auto& r : rays) {
+        const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - r.d * r.d.transpose();
+        A += P;
+        b += P * r.C;
+        min_cos = std::min(min_cos, r.d.dot(rays[0].d));
       }
-      if (rays.size() < 2) continue;
-      auto x = Intersect(camera, rays);
-      if (!x.ok()) continue;
-      p.known = true;
-      p.xyz = {x->X_m.x(), x->X_m.y(), x->X_m.z()};
+      for (const auto& r : rays) min_cos = std::min(min_cos, r.d.dot(rays.back().d));
+      if (std::acos(std::clamp(min_cos, -1.0, 1.0)) < kInitMinAngleDeg * M_PI / 180.0) return;
+      const Eigen::Vector3d X = A.ldlt().solve(b);
+      if (!X.allFinite()) return;
+      double worst = -1;
+      size_t worst_at = 0;
+      for (size_t q = 0; q < rays.size(); ++q) {
+        const int i = obs[rays[q].k].image;
+        const auto proj = camera.ProjectCamera(R_c_m[i].transpose() * (X - rays[q].C));
+        const double e =
+            proj ? (camera.MmToPixel(*proj) - observations[obs[rays[q].k].index].colrow_px).norm()
+                 : 1e30;
+        if (e > worst) {
+          worst = e;
+          worst_at = q;
+        }
+      }
+      if (worst < kInitThresholdPx) {
+        p.known = true;
+        p.xyz = {X.x(), X.y(), X.z()};
+        return;
+      }
+      if (rays.size() == 2) return;
+      rays.erase(rays.begin() + worst_at);
     }
   };
+  auto intersect_all = [&]() {
+    for (size_t j = 0; j < pts.size(); ++j)
+      if (!pts[j].known && point_used[j]) intersect_point(j);
+  };
+  const auto t_init = std::chrono::steady_clock::now();
+  std::vector<std::string> why_not(n_img, "fewer than 4 known points (control or intersected)");
   if (initial) {
-    for (int i = 0; i < n_img; ++i) {
-      eop[i] = ToBlock(*given[image_ids[i]]);
-      oriented[i] = true;
-    }
+    for (int i = 0; i < n_img; ++i) set_oriented(i, ToBlock(*given[image_ids[i]]));
     intersect_all();
   } else {
+    // Grow the block: resect every image with enough known points (control points in the first
+    // round, intersected tie points after; RANSAC start when there are >= 8), intersect, repeat.
     for (bool progress = true; progress;) {
       progress = false;
-      // Resect every image with enough known points (GCPs first round, then intersected ties).
       for (int i = 0; i < n_img; ++i) {
         if (oriented[i]) continue;
         std::vector<Ray2d3d> known;
@@ -190,24 +245,28 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
                            Eigen::Vector3d(p.xyz[0], p.xyz[1], p.xyz[2])});
         }
         if (known.size() < 4) continue;
-        auto r = Resect(camera, known);
-        if (!r.ok()) continue;
-        eop[i] = ToBlock(r->eop);
-        oriented[i] = true;
+        auto r = ResectRobust(camera, known, kInitThresholdPx);
+        if (!r.ok()) {
+          why_not[i] = r.message();
+          continue;
+        }
+        set_oriented(i, ToBlock(r->eop));
         progress = true;
       }
       if (progress) intersect_all();
     }
   }
+  res.init_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_init).count();
   for (int i = 0; i < n_img; ++i)
     if (!oriented[i])
-      res.left_out.push_back(
-          {"image " + image_ids[i], "cannot be oriented (fewer than 4 known points by resection)"});
+      res.left_out.push_back({"image " + image_ids[i], "cannot be oriented: " + why_not[i]});
   for (size_t j = 0; j < pts.size(); ++j)
     if (point_used[j] && !pts[j].known) {
       point_used[j] = false;
       res.left_out.push_back(
-          {"point " + pts[j].input.id, "seen in fewer than 2 oriented images (no intersection)"});
+          {"point " + pts[j].input.id, "no initial intersection (fewer than 2 consistent rays " +
+                                           std::to_string(static_cast<int>(kInitMinAngleDeg)) +
+                                           " deg apart in oriented images)"});
     }
 
   // ---- The problem ----
@@ -278,9 +337,24 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
     }
   };
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-                              ? ceres::SPARSE_SCHUR
-                              : ceres::DENSE_SCHUR;
+  const bool sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
+  switch (opt.linear_solver) {
+    case LinearSolver::kAuto:
+      // Few images: the reduced camera system is small and dense; many: sparse (banded strips).
+      so.linear_solver_type = sparse && n_img > 50 ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+      break;
+    case LinearSolver::kSparseSchur:
+      if (!sparse) return Status::Error("--linear-solver sparse-schur: Ceres has no SuiteSparse");
+      so.linear_solver_type = ceres::SPARSE_SCHUR;
+      break;
+    case LinearSolver::kDenseSchur:
+      so.linear_solver_type = ceres::DENSE_SCHUR;
+      break;
+    case LinearSolver::kIterativeSchur:
+      so.linear_solver_type = ceres::ITERATIVE_SCHUR;
+      so.preconditioner_type = ceres::SCHUR_JACOBI;
+      break;
+  }
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = opt.num_threads;
   so.function_tolerance = 1e-10;
@@ -335,33 +409,47 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   };
 
   int iterations = 0;
-  const auto t_start = std::chrono::steady_clock::now();
-  // Robust phase.
+  // Robust phase (Huber): finds the outliers; then they are flagged once and the block is
+  // re-solved once without them. If the flags of that solution differ (observations near the
+  // threshold), one more flagging and re-solve; the flags reported are those of the last solve.
+  auto phase = [&](const char* name, const ceres::Solver::Options& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ceres::Solve(o, problem.get(), &summary);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int it = static_cast<int>(summary.iterations.size());
+    iterations += it;
+    char b[160];
+    std::snprintf(b, sizeof b, "%s%s %d iterations %.2f s (linear solver %.2f s, Jacobians %.2f s)",
+                  res.phases.empty() ? "" : "; ", name, it, dt,
+                  summary.linear_solver_time_in_seconds,
+                  summary.jacobian_evaluation_time_in_seconds);
+    res.phases += b;
+  };
   build(true);
   {
-    // The robust phase only has to find the outliers; the plain phases finish the job.
     ceres::Solver::Options ro = so;
     ro.function_tolerance = 1e-6;
-    ro.max_num_iterations = std::min(opt.max_iterations, 30);
-    ceres::Solve(ro, problem.get(), &summary);
+    ro.max_num_iterations = std::min(opt.max_iterations, 50);
+    phase("robust", ro);
   }
-  iterations += static_cast<int>(summary.iterations.size());
   if (!summary.IsSolutionUsable())
     return Status::Error("bundle adjustment (robust phase) failed: " + summary.message);
   flag();
-  // Plain phases until the flags settle.
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 2; ++round) {
     build(false);
-    ceres::Solve(so, problem.get(), &summary);
-    iterations += static_cast<int>(summary.iterations.size());
+    phase(round == 0 ? "plain" : "plain again", so);
     if (!summary.IsSolutionUsable())
       return Status::Error("bundle adjustment failed: " + summary.message);
+    if (round == 1) break;
+    // Flags of this solution; an unchanged set means the solution is final.
+    const std::vector<bool> before = obs_out;
+    const std::vector<bool> active_before = obs_active;
     if (!flag()) break;
+    int changed = 0;
+    for (size_t k = 0; k < obs.size(); ++k)
+      changed += before[k] != obs_out[k] || active_before[k] != obs_active[k];
+    res.phases += "; " + std::to_string(changed) + " flags changed";
   }
-  // The final flags came from the last solution; rebuild if they changed after it.
-  build(false);
-  ceres::Solve(so, problem.get(), &summary);
-  iterations += static_cast<int>(summary.iterations.size());
   res.iterations = iterations;
   res.solver_report = summary.BriefReport();
 
@@ -406,44 +494,35 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   const double s02 = res.sigma0 * res.sigma0;
 
   const auto t_solved = std::chrono::steady_clock::now();
-  res.solve_s = std::chrono::duration<double>(t_solved - t_start).count();
+  res.solve_s = std::chrono::duration<double>(t_solved - t_init).count();
   // ---- Covariances ----
   std::vector<Eigen::Matrix<double, 6, 6>> eop_cov(n_img, Eigen::Matrix<double, 6, 6>::Zero());
   std::vector<Eigen::Matrix3d> pt_cov(pts.size(), Eigen::Matrix3d::Zero());
   if (opt.covariance) {
-    ceres::Covariance::Options co;
-    co.num_threads = opt.num_threads;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.null_space_rank = 0;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> blocks;
-    for (int i = 0; i < n_img; ++i)
-      if (oriented[i]) blocks.push_back({eop[i].data(), eop[i].data()});
-    for (size_t j = 0; j < pts.size(); ++j)
-      if (point_used[j] && problem->HasParameterBlock(pts[j].xyz.data()))
-        blocks.push_back({pts[j].xyz.data(), pts[j].xyz.data()});
-    const bool with_cam = !free_cam.empty() && problem->HasParameterBlock(cam.data());
-    if (with_cam) {
-      blocks.push_back({cam.data(), cam.data()});
-      for (int i = 0; i < n_img; ++i)
-        if (oriented[i]) blocks.push_back({cam.data(), eop[i].data()});
-    }
-    if (!cov.Compute(blocks, problem.get()))
-      return Status::Error(
-          "singular geometry: the normal matrix is rank deficient (too few or badly placed "
-          "control points, or an unconnected part of the block)");
-    res.covariance_computed = true;
+    std::vector<double*> eop_blocks, pt_blocks;
+    std::vector<int> eop_img, pt_idx;
     for (int i = 0; i < n_img; ++i)
       if (oriented[i]) {
-        cov.GetCovarianceBlock(eop[i].data(), eop[i].data(), eop_cov[i].data());
-        eop_cov[i] *= s02;
+        eop_blocks.push_back(eop[i].data());
+        eop_img.push_back(i);
       }
     for (size_t j = 0; j < pts.size(); ++j)
       if (point_used[j] && problem->HasParameterBlock(pts[j].xyz.data())) {
-        cov.GetCovarianceBlock(pts[j].xyz.data(), pts[j].xyz.data(), pt_cov[j].data());
-        pt_cov[j] *= s02;
+        pt_blocks.push_back(pts[j].xyz.data());
+        pt_idx.push_back(static_cast<int>(j));
       }
-    // Eigen matrices are column-major, Ceres writes row-major; the blocks above are symmetric.
+    const bool with_cam = !free_cam.empty() && problem->HasParameterBlock(cam.data());
+    const std::vector<int> cam_free(free_cam.begin(), free_cam.end());
+    detail::SchurCovariance sc;
+    std::string why;
+    if (!detail::ComputeSchurCovariance(problem.get(), eop_blocks, with_cam ? cam.data() : nullptr,
+                                        cam_free, pt_blocks, opt.num_threads, &sc, &why))
+      return Status::Error("singular geometry: " + why +
+                           " (too few or badly placed control points, or an unconnected part of "
+                           "the block)");
+    res.covariance_computed = true;
+    for (size_t q = 0; q < eop_img.size(); ++q) eop_cov[eop_img[q]] = sc.eop[q] * s02;
+    for (size_t q = 0; q < pt_idx.size(); ++q) pt_cov[pt_idx[q]] = sc.point[q] * s02;
     auto corr_list = [&](const Eigen::MatrixXd& C, const std::vector<std::string>& na,
                          const std::vector<std::string>& nb, const Eigen::VectorXd& sa,
                          const Eigen::VectorXd& sb, bool symmetric) {
@@ -463,18 +542,15 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       corr_list(eop_cov[i], n6, n6, sd, sd, true);
     }
     if (with_cam) {
-      Eigen::Matrix<double, 10, 10, Eigen::RowMajor> cc;
-      cov.GetCovarianceBlock(cam.data(), cam.data(), cc.data());
-      res.camera_cov = cc * s02;
+      res.camera_cov = sc.camera * s02;
       std::vector<std::string> nc;
       for (int q = 0; q < kNumCameraParams; ++q)
         nc.push_back(std::string("camera ") + CameraParamName(static_cast<CameraParam>(q)));
       const Eigen::VectorXd sdc = res.camera_cov.diagonal().cwiseSqrt();
       corr_list(res.camera_cov, nc, nc, sdc, sdc, true);
-      for (int i = 0; i < n_img; ++i) {
-        if (!oriented[i]) continue;
-        Eigen::Matrix<double, 10, 6, Eigen::RowMajor> ce;
-        cov.GetCovarianceBlock(cam.data(), eop[i].data(), ce.data());
+      for (size_t q = 0; q < eop_img.size(); ++q) {
+        const int i = eop_img[q];
+        const Eigen::Matrix<double, 10, 6>& ce = sc.camera_eop[q];
         std::vector<std::string> n6;
         for (const char* nm : kEopNames) n6.push_back("image " + image_ids[i] + " " + nm);
         const Eigen::VectorXd sde = eop_cov[i].diagonal().cwiseSqrt();

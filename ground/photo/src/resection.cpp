@@ -1,7 +1,9 @@
 // Space resection and multi-ray intersection (docs/photo.md §3).
 #include "dgkit/photo/resection.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <Eigen/Dense>
 #include <Eigen/SVD>
@@ -213,6 +215,79 @@ Result<ResectionResult> Resect(const Camera& cam, const std::vector<Ray2d3d>& pt
     }
   }
   return Status::Error("resection: internal error");
+}
+
+Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3d>& pts,
+                                     double threshold_px, std::vector<bool>* inliers) {
+  const int n = static_cast<int>(pts.size());
+  if (n < 8) {
+    if (inliers) inliers->assign(n, true);
+    return Resect(cam, pts);
+  }
+  std::vector<Eigen::Vector3d> m(n), X(n);
+  for (int i = 0; i < n; ++i) {
+    m[i] = cam.RayCamera(cam.PixelToMm(pts[i].colrow_px));
+    X[i] = pts[i].X_m;
+  }
+  const double px_mm = std::sqrt(cam.pixel_x_mm * cam.pixel_y_mm);
+  const double thr_mm = threshold_px * px_mm;
+  // Residual in the ideal image plane (mm) of point i for the orientation (R_m_c, C).
+  auto residual_mm = [&](const Eigen::Matrix3d& R_m_c, const Eigen::Vector3d& C, int i) {
+    const Eigen::Vector3d x = R_m_c * (X[i] - C);
+    if (!(x.z() < 0)) return 1e30;
+    const double u = -cam.c_mm * x.x() / x.z() + cam.c_mm * m[i].x() / m[i].z();
+    const double v = -cam.c_mm * x.y() / x.z() + cam.c_mm * m[i].y() / m[i].z();
+    return std::hypot(u, v);
+  };
+  std::mt19937 rng(12345u + static_cast<unsigned>(n));
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  std::vector<bool> best(n, false);
+  int best_count = 0;
+  const int kSample = 6;
+  int max_iter = 300;
+  for (int it = 0; it < max_iter; ++it) {
+    for (int k = 0; k < kSample; ++k) std::swap(idx[k], idx[k + rng() % (n - k)]);
+    std::vector<Eigen::Vector3d> ms, Xs;
+    for (int k = 0; k < kSample; ++k) {
+      ms.push_back(m[idx[k]]);
+      Xs.push_back(X[idx[k]]);
+    }
+    Eigen::Matrix3d R_m_c;
+    Eigen::Vector3d C;
+    std::string why;
+    if (!ClosedForm(ms, Xs, &R_m_c, &C, &why)) continue;
+    std::vector<bool> in(n);
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      in[i] = residual_mm(R_m_c, C, i) < thr_mm;
+      count += in[i];
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = in;
+      // Adaptive number of samples for 99.9 % confidence of one clean sample.
+      const double w = static_cast<double>(count) / n;
+      const double p_clean = std::pow(w, kSample);
+      if (p_clean > 1.0 - 1e-9) break;
+      const int need = static_cast<int>(std::ceil(std::log(1e-3) / std::log(1.0 - p_clean)));
+      max_iter = std::min(max_iter, std::max(it + 1, need));
+    }
+  }
+  if (best_count < std::max(6, n / 2))
+    return Status::Error("resection: no consensus (" + std::to_string(best_count) + " of " +
+                         std::to_string(n) + " points agree with any 6-point start)");
+  std::vector<Ray2d3d> sub;
+  for (int i = 0; i < n; ++i)
+    if (best[i]) sub.push_back(pts[i]);
+  auto r = Resect(cam, sub);
+  if (!r.ok()) return r;
+  if (inliers) {
+    const Eigen::Matrix3d R_m_c = rot::MatrixFromOpk(r->eop.opk).transpose();
+    inliers->assign(n, false);
+    for (int i = 0; i < n; ++i) (*inliers)[i] = residual_mm(R_m_c, r->eop.C_m, i) < thr_mm;
+  }
+  return r;
 }
 
 Result<IntersectionResult> Intersect(const Camera& cam, const std::vector<IntersectionRay>& rays) {

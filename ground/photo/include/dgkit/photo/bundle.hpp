@@ -6,7 +6,8 @@
 // priors (POS-aided). Check points enter as free points: their image rays are adjusted like a
 // tie's, their surveyed coordinates are kept out and compared afterwards.
 // Robust phase (Huber at `huber_k` σ), outliers flagged where |v|/σ > `outlier_k` (2-D norm),
-// then plain least squares without them (repeated until the flags settle). σ0, covariances
+// then plain least squares without them (once; a second time if the flags of that solution
+// differ). σ0, covariances
 // (ceres::Covariance, scaled by σ0²), check-point statistics, high correlations.
 // Initial values: the given EOPs, else resection of the images with >= 4 control points and
 // intersection, growing through the tie points to the other images.
@@ -24,6 +25,10 @@
 
 namespace dgkit::photo {
 
+// The linear solver of the Ceres steps: auto = SPARSE_SCHUR (SuiteSparse) above 50 images, else
+// DENSE_SCHUR; ITERATIVE_SCHUR with the SCHUR_JACOBI preconditioner on request.
+enum class LinearSolver { kAuto, kSparseSchur, kDenseSchur, kIterativeSchur };
+
 struct BundleOptions {
   std::vector<std::string> check_ids;       // control points demoted to check points
   std::vector<CameraParam> self_calibrate;  // camera parameters to estimate
@@ -36,6 +41,7 @@ struct BundleOptions {
   bool covariance = true;  // compute covariances (EOPs, points, camera)
   double high_correlation = 0.9;
   int num_threads = 2;
+  LinearSolver linear_solver = LinearSolver::kAuto;
 };
 
 struct EopResult {
@@ -97,7 +103,9 @@ struct BundleResult {
   double check_rms_predicted_m = 0;  // sqrt(mean (trace cov + Σ survey σ²))
   bool covariance_computed = false;
   std::string solver_report;
+  double init_s = 0;  // wall time of the initial values (resection, intersection), within solve_s
   double solve_s = 0, covariance_s = 0;  // wall time of the adjustment and of the covariances
+  std::string phases;  // per Ceres phase: iterations, wall time, linear solver and Jacobian time
 };
 
 // initial: EOPs to start from (required when eop_prior). Errors name the file and line or the

@@ -34,6 +34,15 @@ struct ResectionResult {
 // Errors: fewer than 4 points, a degenerate (collinear) configuration, no convergence.
 Result<ResectionResult> Resect(const Camera& cam, const std::vector<Ray2d3d>& pts);
 
+// Resection when some known points may be gross errors (intersected tie points with a mismatched
+// ray): RANSAC over closed-form starts from random 6-point samples (deterministic seed), the
+// consensus = points whose distortion-corrected image residual is below `threshold_px`, then
+// Resect on the consensus. `inliers` (optional) gets the consensus flags of the final
+// orientation. Fewer than 8 points: Resect on all of them. Errors: as Resect, or no consensus of
+// at least max(6, half of the points).
+Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3d>& pts,
+                                     double threshold_px, std::vector<bool>* inliers = nullptr);
+
 struct IntersectionRay {
   Eop eop;
   Eigen::Vector2d colrow_px;
