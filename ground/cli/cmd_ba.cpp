@@ -1,6 +1,8 @@
 // `dgkit ba --camera CAM.toml --measurements M.csv[:SIGMA_PX] ... --points P.csv [--check ID,...]
 // [--eops INIT.csv [--eop-sigma POS_M,ATT_DEG]] [--self-calibrate c,xp,yp,...]
 // [--colmap DIR] [--no-covariance] -o OUTDIR [--json FILE]`: bundle adjustment (docs/photo.md §6).
+// `dgkit ba --import photomodeler FILE [--import-control CTRL.txt] ...` reads the block (camera,
+// marks, control points) from a PhotoModeler text export instead (docs/photo.md §2).
 // Exit 0 ok, 1 bad input, 2 usage.
 #include <cmath>
 #include <cstdio>
@@ -17,6 +19,7 @@
 #include "dgkit/photo/camera.hpp"
 #include "dgkit/photo/colmap.hpp"
 #include "dgkit/photo/files.hpp"
+#include "dgkit/photo/photomodeler.hpp"
 
 namespace dgkit::cli {
 
@@ -25,6 +28,9 @@ namespace {
 struct BaArgs {
   std::string camera, points, eops, eop_sigma, self_cal, check, out, json, colmap;
   std::vector<std::string> measurements;
+  std::vector<std::string> import;  // FORMAT FILE
+  std::string import_control;
+  std::string linear_solver = "auto";
   bool no_covariance = false;
   double outlier_k = 3.5;
 };
@@ -55,9 +61,50 @@ std::string Fmt(const char* f, double v) {
 
 int RunBa(const BaArgs& a) {
   using namespace dgkit::photo;
-  auto cam = LoadCameraToml(a.camera);
-  if (!cam.ok()) return Fail(cam.message(), kExitBadInput);
+  const bool imported = !a.import.empty();
+  if (imported) {
+    if (a.import.size() != 2 || a.import[0] != "photomodeler")
+      return Fail("--import: expected 'photomodeler FILE'", kExitUsage);
+    if (!a.camera.empty() || !a.measurements.empty() || !a.points.empty())
+      return Fail("--import replaces --camera, --measurements and --points", kExitUsage);
+  } else {
+    if (!a.import_control.empty()) return Fail("--import-control needs --import", kExitUsage);
+    if (a.camera.empty() || a.measurements.empty() || a.points.empty())
+      return Fail("--camera, --measurements and --points are required (or --import)", kExitUsage);
+  }
+  Result<Camera> cam = Camera{};
   std::vector<ImageObservation> obs;
+  Result<std::vector<ObjectPoint>> pts = std::vector<ObjectPoint>{};
+  if (imported) {
+    auto blk = ReadPhotoModelerExport(a.import[1]);
+    if (!blk.ok()) return Fail(blk.message(), kExitBadInput);
+    if (!a.import_control.empty()) {
+      auto off = ApplyDbatControlFile(a.import_control, &blk.value());
+      if (!off.ok()) return Fail(off.message(), kExitBadInput);
+    }
+    for (const auto& d : blk->dropped_marks)
+      std::fprintf(stderr, "dgkit ba: left out: mark %s: its point is not in the export\n",
+                   d.c_str());
+    cam = blk->camera;
+    obs = blk->marks;
+    pts = blk->points;
+    // The imported block in dgkit's files, so that it can be re-run without the importer.
+    std::error_code ec;
+    std::filesystem::create_directories(a.out + "/input", ec);
+    if (ec) return Fail(a.out + "/input: cannot create: " + ec.message(), kExitBadInput);
+    std::ofstream(a.out + "/input/camera.toml") << CameraToToml(*cam);
+    if (Status s = WriteMeasurementsCsv(a.out + "/input/measurements.csv", obs, true); !s)
+      return Fail(s.message(), kExitBadInput);
+    if (Status s = WritePointsCsv(a.out + "/input/points.csv", *pts); !s)
+      return Fail(s.message(), kExitBadInput);
+    std::vector<EopOut> e0;
+    for (const auto& e : blk->eops) e0.push_back({e, {}, {}});
+    if (Status s = WriteEopsCsv(a.out + "/input/eops.csv", e0); !s)
+      return Fail(s.message(), kExitBadInput);
+  } else {
+    cam = LoadCameraToml(a.camera);
+    if (!cam.ok()) return Fail(cam.message(), kExitBadInput);
+  }
   for (const auto& spec : a.measurements) {
     std::string path = spec;
     double sigma = 1.0;
@@ -77,12 +124,25 @@ int RunBa(const BaArgs& a) {
     if (!m.ok()) return Fail(m.message(), kExitBadInput);
     obs.insert(obs.end(), m->begin(), m->end());
   }
-  auto pts = ReadPointsCsv(a.points);
+  if (!imported) pts = ReadPointsCsv(a.points);
   if (!pts.ok()) return Fail(pts.message(), kExitBadInput);
   BundleOptions opt;
   opt.check_ids = SplitComma(a.check);
   opt.covariance = !a.no_covariance;
   opt.outlier_k = a.outlier_k;
+  if (a.linear_solver == "auto") {
+    opt.linear_solver = LinearSolver::kAuto;
+  } else if (a.linear_solver == "sparse-schur") {
+    opt.linear_solver = LinearSolver::kSparseSchur;
+  } else if (a.linear_solver == "dense-schur") {
+    opt.linear_solver = LinearSolver::kDenseSchur;
+  } else if (a.linear_solver == "iterative-schur") {
+    opt.linear_solver = LinearSolver::kIterativeSchur;
+  } else {
+    return Fail("--linear-solver '" + a.linear_solver +
+                    "': expected auto, sparse-schur, dense-schur or iterative-schur",
+                kExitUsage);
+  }
   for (const auto& name : SplitComma(a.self_cal)) {
     auto p = CameraParamFromName(name);
     if (!p)
@@ -154,8 +214,9 @@ int RunBa(const BaArgs& a) {
       << " px\n";
   rep << "outliers flagged " << b.outliers << " (|v|/sigma > " << opt.outlier_k << ")\n";
   rep << "solver: " << b.solver_report << "\n";
-  rep << "time: adjustment " << Fmt("%.2f", b.solve_s) << " s, covariances "
-      << Fmt("%.2f", b.covariance_s) << " s\n\n";
+  rep << "time: adjustment " << Fmt("%.2f", b.solve_s) << " s (of it initial values "
+      << Fmt("%.2f", b.init_s) << " s), covariances " << Fmt("%.2f", b.covariance_s) << " s\n";
+  rep << "phases: " << b.phases << "\n\n";
   rep << "camera";
   for (int q = 0; q < kNumCameraParams; ++q) {
     const auto p = static_cast<CameraParam>(q);
@@ -207,6 +268,8 @@ int RunBa(const BaArgs& a) {
     j["iterations"] = b.iterations;
     j["solve_s"] = b.solve_s;
     j["covariance_s"] = b.covariance_s;
+    j["init_s"] = b.init_s;
+    j["phases"] = b.phases;
     j["images"] = b.eops.size();
     j["points"] = b.points.size();
     j["outliers"] = b.outliers;
@@ -263,11 +326,15 @@ int RunBa(const BaArgs& a) {
 void AddBaCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<BaArgs>();
   CLI::App* sub = app.add_subcommand("ba", "Bundle adjustment (docs/photo.md)");
-  sub->add_option("--camera", args->camera, "camera TOML")->required();
+  sub->add_option("--camera", args->camera, "camera TOML");
   sub->add_option("--measurements", args->measurements,
-                  "image measurements CSV[:SIGMA_PX] (repeatable; default sigma 1 px)")
-      ->required();
-  sub->add_option("--points", args->points, "object points CSV (gcp/check/tie)")->required();
+                  "image measurements CSV[:SIGMA_PX] (repeatable; default sigma 1 px)");
+  sub->add_option("--points", args->points, "object points CSV (gcp/check/tie)");
+  sub->add_option("--import", args->import,
+                  "read the block from another tool's export instead: photomodeler FILE")
+      ->expected(2);
+  sub->add_option("--import-control", args->import_control,
+                  "with --import photomodeler: DBAT's control-point file (sigmas, positions)");
   sub->add_option("--check", args->check, "control point ids used as check points (ID,ID,...)");
   sub->add_option("--eops", args->eops, "initial EOPs CSV");
   sub->add_option("--eop-sigma", args->eop_sigma, "EOP priors: POS_M,ATT_DEG (needs --eops)");
@@ -275,6 +342,8 @@ void AddBaCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--outlier-k", args->outlier_k, "flag |v|/sigma above this (default 3.5)");
   sub->add_option("--colmap", args->colmap,
                   "also export the adjusted block as a COLMAP text model");
+  sub->add_option("--linear-solver", args->linear_solver,
+                  "auto (default), sparse-schur, dense-schur or iterative-schur");
   sub->add_flag("--no-covariance", args->no_covariance, "skip the covariance computation");
   sub->add_option("-o,--out", args->out, "output directory")->required();
   AddJsonOption(sub, &args->json);

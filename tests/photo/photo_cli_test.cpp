@@ -121,3 +121,46 @@ TEST_F(PhotoCli, LeftOutPointsAreListed) {
   EXPECT_NE(dgkit::testing::ReadWholeFile(dir_ + "/out3/report.txt").find("point GHOST"),
             std::string::npos);
 }
+
+TEST_F(PhotoCli, ImportsAPhotoModelerExport) {
+  // DBAT's Strasbourg block through the CLI (the library comparison is photo_dbat_test): the
+  // same σ0 as DBAT's report, the imported block written to OUTDIR/input.
+  const std::string fx = std::string(DGKIT_SOURCE_DIR) + "/tests/photo/data/dbat_sxb/";
+  auto r = RunCommand(dgkit::testing::DgkitBinary(),
+                      {"ba", "--import", "photomodeler", fx + "w-op0-with-orient-pmexport.txt",
+                       "--import-control", fx + "ctrlpts-weighted.txt", "--outlier-k", "1e9", "-o",
+                       dir_ + "/pm", "--json", dir_ + "/pm.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(dgkit::testing::ReadWholeFile(dir_ + "/pm.json"));
+  EXPECT_NEAR(j["sigma0"].get<double>(), 0.984904, 2e-5);
+  EXPECT_EQ(j["redundancy"].get<int>(), 64);
+  EXPECT_EQ(j["images"].get<int>(), 5);
+  for (const char* f : {"camera.toml", "measurements.csv", "points.csv", "eops.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir_ + "/pm/input/" + f)) << f;
+  // The imported files give the same adjustment through the ordinary options.
+  auto r2 =
+      RunCommand(dgkit::testing::DgkitBinary(),
+                 {"ba", "--camera", dir_ + "/pm/input/camera.toml", "--measurements",
+                  dir_ + "/pm/input/measurements.csv", "--points", dir_ + "/pm/input/points.csv",
+                  "--outlier-k", "1e9", "-o", dir_ + "/pm2", "--json", dir_ + "/pm2.json"});
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const auto j2 = nlohmann::json::parse(dgkit::testing::ReadWholeFile(dir_ + "/pm2.json"));
+  EXPECT_NEAR(j2["sigma0"].get<double>(), j["sigma0"].get<double>(), 1e-9);
+
+  // Bad input: a corrupted mark names the file and the line; a wrong format is a usage error.
+  std::ifstream in(fx + "w-op0-with-orient-pmexport.txt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("2158.2500");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 9, "21x8.2500");
+  std::ofstream(dir_ + "/bad_pm.txt") << text;
+  r = RunCommand(dgkit::testing::DgkitBinary(),
+                 {"ba", "--import", "photomodeler", dir_ + "/bad_pm.txt", "-o", dir_ + "/pm3"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad_pm.txt:71: marked point: '21x8.2500' is not a number"),
+            std::string::npos)
+      << r.err;
+  r = RunCommand(dgkit::testing::DgkitBinary(),
+                 {"ba", "--import", "patb", dir_ + "/bad_pm.txt", "-o", dir_ + "/pm3"});
+  EXPECT_EQ(r.exit_code, 2);
+}

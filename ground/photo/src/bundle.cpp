@@ -172,7 +172,10 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   }
   const double kInitThresholdPx = std::max(3.0, 8.0 * sigma_med_px);
   const double kInitMinAngleDeg = 1.0;
-  auto intersect_point = [&](size_t j) {
+  // Oriented rays of each point now, and when it was last intersected.
+  std::vector<int> oriented_rays(pts.size(), 0), rays_at(pts.size(), 0);
+  std::vector<size_t> dirty;  // points that gained rays since the last intersection pass
+  auto intersect_point = [&](size_t j, int min_rays) {
     auto& p = pts[j];
     struct R {
       size_t k;
@@ -185,6 +188,8 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       rays.push_back({k, R_c_m[i] * camera.RayCamera(obs[k].mm),
                       Eigen::Vector3d(eop[i][3], eop[i][4], eop[i][5])});
     }
+    if (static_cast<int>(rays.size()) < min_rays) return;
+    const int n_rays = static_cast<int>(rays.size());
     while (rays.size() >= 2) {
       Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
       Eigen::Vector3d b = Eigen::Vector3d::Zero();
@@ -215,24 +220,41 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       if (worst < kInitThresholdPx) {
         p.known = true;
         p.xyz = {X.x(), X.y(), X.z()};
+        rays_at[j] = n_rays;
         return;
       }
       if (rays.size() == 2) return;
       rays.erase(rays.begin() + worst_at);
     }
   };
-  auto intersect_all = [&]() {
-    for (size_t j = 0; j < pts.size(); ++j)
-      if (!pts[j].known && point_used[j]) intersect_point(j);
+  auto orient = [&](int i, const Eop6& e) {
+    set_oriented(i, e);
+    for (size_t k : image_obs[i]) {
+      const int j = obs[k].point;
+      if (++oriented_rays[j] >= 2 && pts[j].input.kind != PointKind::kGcp) dirty.push_back(j);
+    }
+  };
+  // Intersects (again) the points that gained rays: at least `min_rays` (3 while the block grows,
+  // so that a mismatched ray can be found; 2 at the end), and again when the rays have grown by
+  // half since the last intersection (a better point for the next resections).
+  auto intersect_dirty = [&](int min_rays) {
+    std::sort(dirty.begin(), dirty.end());
+    dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+    for (size_t j : dirty)
+      if (point_used[j] && (!pts[j].known || 2 * oriented_rays[j] >= 3 * rays_at[j]))
+        intersect_point(j, min_rays);
+    dirty.clear();
   };
   const auto t_init = std::chrono::steady_clock::now();
   std::vector<std::string> why_not(n_img, "fewer than 4 known points (control or intersected)");
+  std::vector<size_t> failed_with(n_img, 0);  // known points at the last failed resection
   if (initial) {
-    for (int i = 0; i < n_img; ++i) set_oriented(i, ToBlock(*given[image_ids[i]]));
-    intersect_all();
+    for (int i = 0; i < n_img; ++i) orient(i, ToBlock(*given[image_ids[i]]));
+    intersect_dirty(2);
   } else {
     // Grow the block: resect every image with enough known points (control points in the first
     // round, intersected tie points after; RANSAC start when there are >= 8), intersect, repeat.
+    // An image that failed is tried again once it sees a quarter more known points.
     for (bool progress = true; progress;) {
       progress = false;
       for (int i = 0; i < n_img; ++i) {
@@ -244,17 +266,22 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
           known.push_back({observations[obs[k].index].colrow_px, obs[k].sigma_px,
                            Eigen::Vector3d(p.xyz[0], p.xyz[1], p.xyz[2])});
         }
-        if (known.size() < 4) continue;
+        if (known.size() < 4 || 4 * known.size() < 5 * failed_with[i]) continue;
         auto r = ResectRobust(camera, known, kInitThresholdPx);
         if (!r.ok()) {
           why_not[i] = r.message();
+          failed_with[i] = known.size();
           continue;
         }
-        set_oriented(i, ToBlock(r->eop));
+        orient(i, ToBlock(r->eop));
         progress = true;
       }
-      if (progress) intersect_all();
+      if (progress) intersect_dirty(3);
     }
+    // The points seen in only 2 oriented images.
+    for (size_t j = 0; j < pts.size(); ++j)
+      if (!pts[j].known && oriented_rays[j] >= 2) dirty.push_back(j);
+    intersect_dirty(2);
   }
   res.init_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_init).count();
   for (int i = 0; i < n_img; ++i)
@@ -435,20 +462,25 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   if (!summary.IsSolutionUsable())
     return Status::Error("bundle adjustment (robust phase) failed: " + summary.message);
   flag();
-  for (int round = 0; round < 2; ++round) {
-    build(false);
-    phase(round == 0 ? "plain" : "plain again", so);
-    if (!summary.IsSolutionUsable())
-      return Status::Error("bundle adjustment failed: " + summary.message);
-    if (round == 1) break;
-    // Flags of this solution; an unchanged set means the solution is final.
-    const std::vector<bool> before = obs_out;
-    const std::vector<bool> active_before = obs_active;
-    if (!flag()) break;
+  build(false);
+  phase("plain", so);
+  if (!summary.IsSolutionUsable())
+    return Status::Error("bundle adjustment failed: " + summary.message);
+  {
+    // The flags stay those of the robust phase (the ones this solution used); how many would
+    // change on this solution is reported.
+    const std::vector<bool> out_used = obs_out, active_used = obs_active;
+    const std::vector<bool> used_pts = point_used;
+    const size_t left_before = res.left_out.size();
+    flag();
     int changed = 0;
-    for (size_t k = 0; k < obs.size(); ++k)
-      changed += before[k] != obs_out[k] || active_before[k] != obs_active[k];
-    res.phases += "; " + std::to_string(changed) + " flags changed";
+    for (size_t k = 0; k < obs.size(); ++k) changed += out_used[k] != obs_out[k];
+    obs_out = out_used;
+    obs_active = active_used;
+    point_used = used_pts;
+    res.left_out.resize(left_before);
+    res.flags_changed_after = changed;
+    res.phases += "; " + std::to_string(changed) + " flags would change on this solution";
   }
   res.iterations = iterations;
   res.solver_report = summary.BriefReport();

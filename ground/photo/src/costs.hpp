@@ -45,21 +45,42 @@ struct FixedCameraImageCost {
     r[1] = T(A[2]) * fx + T(A[3]) * fy;
     return true;
   }
-  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
-                                     double sigma_y_mm) {
-    auto* f = new FixedCameraImageCost;
+  static FixedCameraImageCost Make(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                   double sigma_y_mm) {
+    FixedCameraImageCost f;
     const double xb = x_mm - cam[1], yb = y_mm - cam[2];
     double d[2], J[4];
     AustralisCorrection(cam, xb, yb, d, J);
-    f->u[0] = xb + d[0];
-    f->u[1] = yb + d[1];
+    f.u[0] = xb + d[0];
+    f.u[1] = yb + d[1];
     const double det = J[0] * J[3] - J[1] * J[2];
-    f->A[0] = J[3] / det / sigma_x_mm;
-    f->A[1] = -J[1] / det / sigma_x_mm;
-    f->A[2] = -J[2] / det / sigma_y_mm;
-    f->A[3] = J[0] / det / sigma_y_mm;
-    f->c_mm = cam[0];
-    return new ceres::AutoDiffCostFunction<FixedCameraImageCost, 2, 6, 3>(f);
+    f.A[0] = J[3] / det / sigma_x_mm;
+    f.A[1] = -J[1] / det / sigma_x_mm;
+    f.A[2] = -J[2] / det / sigma_y_mm;
+    f.A[3] = J[0] / det / sigma_y_mm;
+    f.c_mm = cam[0];
+    return f;
+  }
+  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                     double sigma_y_mm) {
+    return new ceres::AutoDiffCostFunction<FixedCameraImageCost, 2, 6, 3>(
+        new FixedCameraImageCost(Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm)));
+  }
+};
+
+// Resection: the same residual with the object point a constant (block eop[6] only, 6 derivatives).
+struct ResectionCost {
+  FixedCameraImageCost f;
+  double X[3];
+  template <typename T>
+  bool operator()(const T* eop, T* r) const {
+    const T Xt[3] = {T(X[0]), T(X[1]), T(X[2])};
+    return f(eop, Xt, r);
+  }
+  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                     double sigma_y_mm, const double* X) {
+    return new ceres::AutoDiffCostFunction<ResectionCost, 2, 6>(new ResectionCost{
+        FixedCameraImageCost::Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm), {X[0], X[1], X[2]}});
   }
 };
 

@@ -160,17 +160,14 @@ Result<ResectionResult> Resect(const Camera& cam, const std::vector<Ray2d3d>& pt
     if (inliers < 4) return Status::Error("resection: fewer than 4 points agree with the start");
     ceres::Problem::Options po;
     ceres::Problem problem(po);
-    std::vector<Eigen::Vector3d> Xs = X;
     for (int i = 0; i < n; ++i) {
       if (!inlier[i]) continue;
       const Eigen::Vector2d mm = cam.PixelToMm(pts[i].colrow_px);
-      problem.AddResidualBlock(
-          detail::ImageCost::Create(mm.x(), mm.y(), pts[i].sigma_px * cam.pixel_x_mm,
-                                    pts[i].sigma_px * cam.pixel_y_mm),
-          pass == 0 ? new ceres::HuberLoss(3.0) : nullptr, eop, Xs[i].data(), params.data());
-      problem.SetParameterBlockConstant(Xs[i].data());
+      problem.AddResidualBlock(detail::ResectionCost::Create(
+                                   params.data(), mm.x(), mm.y(), pts[i].sigma_px * cam.pixel_x_mm,
+                                   pts[i].sigma_px * cam.pixel_y_mm, X[i].data()),
+                               pass == 0 ? new ceres::HuberLoss(3.0) : nullptr, eop);
     }
-    problem.SetParameterBlockConstant(params.data());
     ceres::Solver::Summary sum;
     ceres::Solve(SmallOptions(), &problem, &sum);
     if (!sum.IsSolutionUsable()) return Status::Error("resection: no convergence");
@@ -231,6 +228,11 @@ Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3
   }
   const double px_mm = std::sqrt(cam.pixel_x_mm * cam.pixel_y_mm);
   const double thr_mm = threshold_px * px_mm;
+  // A closed-form start from 6 points is only approximate (noise, and relief in the homography
+  // of a nearly flat scene): the hypotheses are scored with a loose threshold, the best one's
+  // consensus is refined by Resect (robust least squares) and the final consensus taken with
+  // `threshold_px` around the refined orientation.
+  const double loose_mm = std::max(10.0 * threshold_px, 30.0) * px_mm;
   // Residual in the ideal image plane (mm) of point i for the orientation (R_m_c, C).
   auto residual_mm = [&](const Eigen::Matrix3d& R_m_c, const Eigen::Vector3d& C, int i) {
     const Eigen::Vector3d x = R_m_c * (X[i] - C);
@@ -246,12 +248,18 @@ Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3
   int best_count = 0;
   const int kSample = 6;
   int max_iter = 300;
-  for (int it = 0; it < max_iter; ++it) {
-    for (int k = 0; k < kSample; ++k) std::swap(idx[k], idx[k + rng() % (n - k)]);
+  // Hypothesis -1: the closed form on all points (often good when the outliers are few).
+  for (int it = -1; it < max_iter; ++it) {
     std::vector<Eigen::Vector3d> ms, Xs;
-    for (int k = 0; k < kSample; ++k) {
-      ms.push_back(m[idx[k]]);
-      Xs.push_back(X[idx[k]]);
+    if (it < 0) {
+      ms = m;
+      Xs = X;
+    } else {
+      for (int k = 0; k < kSample; ++k) std::swap(idx[k], idx[k + rng() % (n - k)]);
+      for (int k = 0; k < kSample; ++k) {
+        ms.push_back(m[idx[k]]);
+        Xs.push_back(X[idx[k]]);
+      }
     }
     Eigen::Matrix3d R_m_c;
     Eigen::Vector3d C;
@@ -260,7 +268,7 @@ Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3
     std::vector<bool> in(n);
     int count = 0;
     for (int i = 0; i < n; ++i) {
-      in[i] = residual_mm(R_m_c, C, i) < thr_mm;
+      in[i] = residual_mm(R_m_c, C, i) < loose_mm;
       count += in[i];
     }
     if (count > best_count) {
@@ -281,6 +289,22 @@ Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3
   for (int i = 0; i < n; ++i)
     if (best[i]) sub.push_back(pts[i]);
   auto r = Resect(cam, sub);
+  if (!r.ok()) return r;
+  // The final consensus around the refined orientation, and the orientation from it.
+  std::vector<bool> in(n, false);
+  int count = 0;
+  {
+    const Eigen::Matrix3d R_m_c = rot::MatrixFromOpk(r->eop.opk).transpose();
+    for (int i = 0; i < n; ++i) count += in[i] = residual_mm(R_m_c, r->eop.C_m, i) < thr_mm;
+  }
+  if (count < std::max(6, n / 2))
+    return Status::Error("resection: no consensus (" + std::to_string(count) + " of " +
+                         std::to_string(n) + " points within " + std::to_string(threshold_px) +
+                         " px of the refined start)");
+  sub.clear();
+  for (int i = 0; i < n; ++i)
+    if (in[i]) sub.push_back(pts[i]);
+  r = Resect(cam, sub);
   if (!r.ok()) return r;
   if (inliers) {
     const Eigen::Matrix3d R_m_c = rot::MatrixFromOpk(r->eop.opk).transpose();

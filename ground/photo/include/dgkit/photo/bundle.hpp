@@ -6,8 +6,8 @@
 // priors (POS-aided). Check points enter as free points: their image rays are adjusted like a
 // tie's, their surveyed coordinates are kept out and compared afterwards.
 // Robust phase (Huber at `huber_k` σ), outliers flagged where |v|/σ > `outlier_k` (2-D norm),
-// then plain least squares without them (once; a second time if the flags of that solution
-// differ). σ0, covariances
+// then plain least squares without them, once (the flags are not revisited; how many the final
+// solution would change is reported). σ0, covariances
 // (ceres::Covariance, scaled by σ0²), check-point statistics, high correlations.
 // Initial values: the given EOPs, else resection of the images with >= 4 control points and
 // intersection, growing through the tie points to the other images.
@@ -99,6 +99,7 @@ struct BundleResult {
   int redundancy = 0;
   int iterations = 0;
   int outliers = 0;
+  int flags_changed_after = 0;       // observations whose flag the final solution would change
   double check_rms_m = 0;            // sqrt(mean |d|²) over check points (3-D)
   double check_rms_predicted_m = 0;  // sqrt(mean (trace cov + Σ survey σ²))
   bool covariance_computed = false;
