@@ -215,7 +215,9 @@ int RunBa(const BaArgs& a) {
   rep << "outliers flagged " << b.outliers << " (|v|/sigma > " << opt.outlier_k << ")\n";
   rep << "solver: " << b.solver_report << "\n";
   rep << "time: adjustment " << Fmt("%.2f", b.solve_s) << " s (of it initial values "
-      << Fmt("%.2f", b.init_s) << " s), covariances " << Fmt("%.2f", b.covariance_s) << " s\n";
+      << Fmt("%.2f", b.init_s) << " s, " << b.init_refinements
+      << " adjustments of the oriented part while growing), covariances "
+      << Fmt("%.2f", b.covariance_s) << " s\n";
   rep << "phases: " << b.phases << "\n\n";
   rep << "camera";
   for (int q = 0; q < kNumCameraParams; ++q) {
@@ -269,6 +271,7 @@ int RunBa(const BaArgs& a) {
     j["solve_s"] = b.solve_s;
     j["covariance_s"] = b.covariance_s;
     j["init_s"] = b.init_s;
+    j["init_refinements"] = b.init_refinements;
     j["phases"] = b.phases;
     j["images"] = b.eops.size();
     j["points"] = b.points.size();

@@ -254,7 +254,45 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   } else {
     // Grow the block: resect every image with enough known points (control points in the first
     // round, intersected tie points after; RANSAC start when there are >= 8), intersect, repeat.
-    // An image that failed is tried again once it sees a quarter more known points.
+    // An image that failed is tried again once it sees a quarter more known points. When the
+    // growth stalls with images left, the oriented part is adjusted (robust, a few iterations:
+    // the drift of a strip grown image by image beyond the control points makes the points that
+    // two fronts of the growth intersected disagree) and the growth goes on.
+    const auto cam0 = camera.Params();
+    auto refine_oriented = [&]() {
+      ceres::Problem pr;
+      for (size_t k = 0; k < obs.size(); ++k) {
+        const Obs& o = obs[k];
+        if (!oriented[o.image] || !point_used[o.point] || !pts[o.point].known) continue;
+        pr.AddResidualBlock(detail::FixedCameraImageCost::Create(cam0.data(), o.mm.x(), o.mm.y(),
+                                                                 o.sigma_px * camera.pixel_x_mm,
+                                                                 o.sigma_px * camera.pixel_y_mm),
+                            new ceres::HuberLoss(opt.huber_k), eop[o.image].data(),
+                            pts[o.point].xyz.data());
+      }
+      for (size_t j = 0; j < pts.size(); ++j) {
+        if (pts[j].input.kind != PointKind::kGcp || !pr.HasParameterBlock(pts[j].xyz.data()))
+          continue;
+        const double x0[3] = {pts[j].input.xyz_m.x(), pts[j].input.xyz_m.y(),
+                              pts[j].input.xyz_m.z()};
+        pr.AddResidualBlock(detail::PriorCost<3>::Create(x0, pts[j].input.sigma_m.data()), nullptr,
+                            pts[j].xyz.data());
+      }
+      ceres::Solver::Options o;
+      o.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+                                 ? ceres::SPARSE_SCHUR
+                                 : ceres::DENSE_SCHUR;
+      o.max_num_iterations = 10;
+      o.function_tolerance = 1e-4;
+      o.num_threads = opt.num_threads;
+      o.logging_type = ceres::SILENT;
+      ceres::Solver::Summary sm;
+      ceres::Solve(o, &pr, &sm);
+      for (int i = 0; i < n_img; ++i)
+        if (oriented[i]) set_oriented(i, eop[i]);
+      ++res.init_refinements;
+    };
+    int added_since_refine = 0;
     for (bool progress = true; progress;) {
       progress = false;
       for (int i = 0; i < n_img; ++i) {
@@ -275,8 +313,20 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
         }
         orient(i, ToBlock(r->eop));
         progress = true;
+        ++added_since_refine;
       }
       if (progress) intersect_dirty(3);
+      if (!progress && added_since_refine > 0 &&
+          std::find(oriented.begin(), oriented.end(), false) != oriented.end()) {
+        refine_oriented();
+        added_since_refine = 0;
+        std::fill(failed_with.begin(), failed_with.end(), 0);
+        // Points the adjustment moved are intersected again where they gained rays later.
+        for (size_t j = 0; j < pts.size(); ++j)
+          if (!pts[j].known && oriented_rays[j] >= 2) dirty.push_back(j);
+        intersect_dirty(3);
+        progress = true;
+      }
     }
     // The points seen in only 2 oriented images.
     for (size_t j = 0; j < pts.size(); ++j)

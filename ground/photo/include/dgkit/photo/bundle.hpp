@@ -104,6 +104,7 @@ struct BundleResult {
   double check_rms_predicted_m = 0;  // sqrt(mean (trace cov + Σ survey σ²))
   bool covariance_computed = false;
   std::string solver_report;
+  int init_refinements = 0;  // adjustments of the oriented part while the block grew
   double init_s = 0;  // wall time of the initial values (resection, intersection), within solve_s
   double solve_s = 0, covariance_s = 0;  // wall time of the adjustment and of the covariances
   std::string phases;  // per Ceres phase: iterations, wall time, linear solver and Jacobian time
