@@ -31,6 +31,7 @@ struct BaArgs {
   std::vector<std::string> import;  // FORMAT FILE
   std::string import_control;
   std::string linear_solver = "auto";
+  int threads = 2;
   bool no_covariance = false;
   double outlier_k = 3.5;
 };
@@ -130,6 +131,8 @@ int RunBa(const BaArgs& a) {
   opt.check_ids = SplitComma(a.check);
   opt.covariance = !a.no_covariance;
   opt.outlier_k = a.outlier_k;
+  if (a.threads < 1) return Fail("--threads must be >= 1", kExitUsage);
+  opt.num_threads = a.threads;
   if (a.linear_solver == "auto") {
     opt.linear_solver = LinearSolver::kAuto;
   } else if (a.linear_solver == "sparse-schur") {
@@ -345,6 +348,7 @@ void AddBaCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--outlier-k", args->outlier_k, "flag |v|/sigma above this (default 3.5)");
   sub->add_option("--colmap", args->colmap,
                   "also export the adjusted block as a COLMAP text model");
+  sub->add_option("--threads", args->threads, "threads of the Ceres solver (default 2)");
   sub->add_option("--linear-solver", args->linear_solver,
                   "auto (default), sparse-schur, dense-schur or iterative-schur");
   sub->add_flag("--no-covariance", args->no_covariance, "skip the covariance computation");

@@ -275,15 +275,14 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
           continue;
         const double x0[3] = {pts[j].input.xyz_m.x(), pts[j].input.xyz_m.y(),
                               pts[j].input.xyz_m.z()};
-        pr.AddResidualBlock(detail::PriorCost<3>::Create(x0, pts[j].input.sigma_m.data()), nullptr,
-                            pts[j].xyz.data());
+        detail::PointPrior2::Add(&pr, x0, pts[j].input.sigma_m.data(), pts[j].xyz.data());
       }
       ceres::Solver::Options o;
       o.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
                                  ? ceres::SPARSE_SCHUR
                                  : ceres::DENSE_SCHUR;
-      o.max_num_iterations = 10;
-      o.function_tolerance = 1e-4;
+      o.max_num_iterations = 5;
+      o.function_tolerance = 1e-3;
       o.num_threads = opt.num_threads;
       o.logging_type = ceres::SILENT;
       ceres::Solver::Summary sm;
@@ -293,6 +292,8 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       ++res.init_refinements;
     };
     int added_since_refine = 0;
+    double t_resect = 0, t_refine = 0;
+    int n_resect = 0, n_resect_failed = 0;
     for (bool progress = true; progress;) {
       progress = false;
       for (int i = 0; i < n_img; ++i) {
@@ -305,8 +306,12 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
                            Eigen::Vector3d(p.xyz[0], p.xyz[1], p.xyz[2])});
         }
         if (known.size() < 4 || 4 * known.size() < 5 * failed_with[i]) continue;
+        const auto t_r = std::chrono::steady_clock::now();
         auto r = ResectRobust(camera, known, kInitThresholdPx);
+        t_resect += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_r).count();
+        ++n_resect;
         if (!r.ok()) {
+          ++n_resect_failed;
           why_not[i] = r.message();
           failed_with[i] = known.size();
           continue;
@@ -318,7 +323,9 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       if (progress) intersect_dirty(3);
       if (!progress && added_since_refine > 0 &&
           std::find(oriented.begin(), oriented.end(), false) != oriented.end()) {
+        const auto t_f = std::chrono::steady_clock::now();
         refine_oriented();
+        t_refine += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_f).count();
         added_since_refine = 0;
         std::fill(failed_with.begin(), failed_with.end(), 0);
         // Points the adjustment moved are intersected again where they gained rays later.
@@ -328,6 +335,12 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
         progress = true;
       }
     }
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "initial values: %d resections (%d failed) %.2f s, %d adjustments of the "
+                  "oriented part %.2f s",
+                  n_resect, n_resect_failed, t_resect, res.init_refinements, t_refine);
+    res.phases = b;
     // The points seen in only 2 oriented images.
     for (size_t j = 0; j < pts.size(); ++j)
       if (!pts[j].known && oriented_rays[j] >= 2) dirty.push_back(j);
@@ -391,8 +404,7 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
     for (size_t j = 0; j < pts.size(); ++j) {
       if (!point_used[j] || pts[j].input.kind != PointKind::kGcp) continue;
       const double x0[3] = {pts[j].input.xyz_m.x(), pts[j].input.xyz_m.y(), pts[j].input.xyz_m.z()};
-      problem->AddResidualBlock(detail::PriorCost<3>::Create(x0, pts[j].input.sigma_m.data()),
-                                nullptr, pts[j].xyz.data());
+      detail::PointPrior2::Add(problem.get(), x0, pts[j].input.sigma_m.data(), pts[j].xyz.data());
     }
     if (opt.eop_prior) {
       const double s[6] = {opt.eop_sigma_att_rad, opt.eop_sigma_att_rad, opt.eop_sigma_att_rad,
@@ -434,8 +446,10 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   }
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = opt.num_threads;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  // Relative cost change 1e-8: σ0 to 5e-9, and the last step a small fraction of the σ (at
+  // 1e-10 the ba_500 block took 2-3 more iterations for changes in the 8th digit of the cost).
+  so.function_tolerance = 1e-8;
+  so.parameter_tolerance = 1e-8;
   so.minimizer_progress_to_stdout = std::getenv("DGKIT_BA_VERBOSE") != nullptr;
   so.logging_type =
       so.minimizer_progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;

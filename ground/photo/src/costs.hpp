@@ -84,6 +84,29 @@ struct ResectionCost {
   }
 };
 
+// A control point's survey as two residual blocks of 2 rows, [(x−x0)/σx, (y−y0)/σy] and
+// [(z−z0)/σz, 0]: every residual block on a point then has 2 rows, so Ceres detects the fixed
+// structure <2, 3, 6> of the Schur eliminator (its specialised, faster code) instead of the
+// dynamic one. The cost is the same as one 3-row block.
+struct PointPrior2 {
+  double x0[2], inv_sigma[2];
+  int index[2];  // coordinates of the point; index[1] < 0: the second row is 0
+  template <typename T>
+  bool operator()(const T* X, T* r) const {
+    r[0] = (X[index[0]] - T(x0[0])) * T(inv_sigma[0]);
+    r[1] = index[1] < 0 ? T(0.0) : (X[index[1]] - T(x0[1])) * T(inv_sigma[1]);
+    return true;
+  }
+  static void Add(ceres::Problem* p, const double* x0, const double* sigma, double* X) {
+    p->AddResidualBlock(new ceres::AutoDiffCostFunction<PointPrior2, 2, 3>(new PointPrior2{
+                            {x0[0], x0[1]}, {1.0 / sigma[0], 1.0 / sigma[1]}, {0, 1}}),
+                        nullptr, X);
+    p->AddResidualBlock(new ceres::AutoDiffCostFunction<PointPrior2, 2, 3>(
+                            new PointPrior2{{x0[2], 0.0}, {1.0 / sigma[2], 0.0}, {2, -1}}),
+                        nullptr, X);
+  }
+};
+
 // (x − x0)/σ for a block of N values.
 template <int N>
 struct PriorCost {
