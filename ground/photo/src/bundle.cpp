@@ -254,7 +254,7 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   } else {
     // Grow the block: resect every image with enough known points (control points in the first
     // round, intersected tie points after; RANSAC start when there are >= 8), intersect, repeat.
-    // An image that failed is tried again once it sees a quarter more known points. When the
+    // An image that failed is tried again once it sees twice as many known points. When the
     // growth stalls with images left, the oriented part is adjusted (robust, a few iterations:
     // the drift of a strip grown image by image beyond the control points makes the points that
     // two fronts of the growth intersected disagree) and the growth goes on.
@@ -281,7 +281,7 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       o.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
                                  ? ceres::SPARSE_SCHUR
                                  : ceres::DENSE_SCHUR;
-      o.max_num_iterations = 5;
+      o.max_num_iterations = 3;
       o.function_tolerance = 1e-3;
       o.num_threads = opt.num_threads;
       o.logging_type = ceres::SILENT;
@@ -305,7 +305,7 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
           known.push_back({observations[obs[k].index].colrow_px, obs[k].sigma_px,
                            Eigen::Vector3d(p.xyz[0], p.xyz[1], p.xyz[2])});
         }
-        if (known.size() < 4 || 4 * known.size() < 5 * failed_with[i]) continue;
+        if (known.size() < 4 || known.size() < 2 * failed_with[i]) continue;
         const auto t_r = std::chrono::steady_clock::now();
         auto r = ResectRobust(camera, known, kInitThresholdPx);
         t_resect += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_r).count();
@@ -379,7 +379,9 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
   ceres::Solver::Summary summary;
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ceres::ResidualBlockId> obs_block(obs.size(), nullptr);
+  double build_s = 0;
   auto build = [&](bool robust) {
+    const auto t_b = std::chrono::steady_clock::now();
     ceres::Problem::Options po;
     po.enable_fast_removal = false;
     problem = std::make_unique<ceres::Problem>(po);
@@ -424,6 +426,7 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
         problem->SetManifold(cam.data(), new ceres::SubsetManifold(kNumCameraParams, fixed));
       }
     }
+    build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_b).count();
   };
   ceres::Solver::Options so;
   const bool sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE);
@@ -510,16 +513,18 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
     const int it = static_cast<int>(summary.iterations.size());
     iterations += it;
     char b[160];
-    std::snprintf(b, sizeof b, "%s%s %d iterations %.2f s (linear solver %.2f s, Jacobians %.2f s)",
-                  res.phases.empty() ? "" : "; ", name, it, dt,
-                  summary.linear_solver_time_in_seconds,
+    std::snprintf(b, sizeof b,
+                  "%s%s %d iterations %.2f s (problem set-up %.2f s, Ceres preprocessing %.2f s, "
+                  "linear solver %.2f s, Jacobians %.2f s)",
+                  res.phases.empty() ? "" : "; ", name, it, dt + build_s, build_s,
+                  summary.preprocessor_time_in_seconds, summary.linear_solver_time_in_seconds,
                   summary.jacobian_evaluation_time_in_seconds);
     res.phases += b;
   };
   build(true);
   {
     ceres::Solver::Options ro = so;
-    ro.function_tolerance = 1e-6;
+    ro.function_tolerance = 1e-5;
     ro.max_num_iterations = std::min(opt.max_iterations, 50);
     phase("robust", ro);
   }
