@@ -275,6 +275,7 @@ int RunBa(const BaArgs& a) {
     j["covariance_s"] = b.covariance_s;
     j["init_s"] = b.init_s;
     j["init_refinements"] = b.init_refinements;
+    j["flags_changed_after"] = b.flags_changed_after;
     j["phases"] = b.phases;
     j["images"] = b.eops.size();
     j["points"] = b.points.size();

@@ -16,7 +16,8 @@ if(TARGET dgkit_photo AND TARGET dgkit)
   add_dependencies(photo_cli_test dgkit)
 endif()
 if(TARGET dgkit_photo AND TARGET dgsim_core)
-  # dgsim's calibration flight (two seeds) through the bundle adjustment: must-shows 2 and 6.
+  # dgsim's calibration flight (two seeds) through the bundle adjustment: must-shows 2 and 6
+  # (14 s since the speed work of issue 12 must-show 8; was labelled slow).
   dgkit_add_test(NAME photo_dgsim_test SOURCES photo/photo_dgsim_test.cpp
-                 LIBS dgkit::photo dgsim_core LABELS integration slow TIMEOUT 900)
+                 LIBS dgkit::photo dgsim_core LABELS integration)
 endif()
