@@ -35,11 +35,13 @@ struct ResectionResult {
 Result<ResectionResult> Resect(const Camera& cam, const std::vector<Ray2d3d>& pts);
 
 // Resection when some known points may be gross errors (intersected tie points with a mismatched
-// ray): RANSAC over closed-form starts from random 6-point samples (deterministic seed), the
-// consensus = points whose distortion-corrected image residual is below `threshold_px`, then
-// Resect on the consensus. `inliers` (optional) gets the consensus flags of the final
-// orientation. Fewer than 8 points: Resect on all of them. Errors: as Resect, or no consensus of
-// at least max(6, half of the points).
+// ray, or drifted): RANSAC over closed-form starts — the closed form on all points, then random
+// 6-point samples (deterministic seed, adaptive count for 99.9 % confidence) — scored with a loose
+// threshold (max(30 px, 10 × threshold_px): a 6-point start is only approximate); the best
+// consensus refined by Resect; the final consensus = points whose distortion-corrected residual is
+// below `threshold_px` around the refined orientation; Resect on it. `inliers` (optional) gets the
+// final consensus. Fewer than 8 points: Resect on all of them. Errors: as Resect, or a consensus of
+// fewer than max(6, half of the points).
 Result<ResectionResult> ResectRobust(const Camera& cam, const std::vector<Ray2d3d>& pts,
                                      double threshold_px, std::vector<bool>* inliers = nullptr);
 
