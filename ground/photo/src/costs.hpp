@@ -45,21 +45,65 @@ struct FixedCameraImageCost {
     r[1] = T(A[2]) * fx + T(A[3]) * fy;
     return true;
   }
-  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
-                                     double sigma_y_mm) {
-    auto* f = new FixedCameraImageCost;
+  static FixedCameraImageCost Make(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                   double sigma_y_mm) {
+    FixedCameraImageCost f;
     const double xb = x_mm - cam[1], yb = y_mm - cam[2];
     double d[2], J[4];
     AustralisCorrection(cam, xb, yb, d, J);
-    f->u[0] = xb + d[0];
-    f->u[1] = yb + d[1];
+    f.u[0] = xb + d[0];
+    f.u[1] = yb + d[1];
     const double det = J[0] * J[3] - J[1] * J[2];
-    f->A[0] = J[3] / det / sigma_x_mm;
-    f->A[1] = -J[1] / det / sigma_x_mm;
-    f->A[2] = -J[2] / det / sigma_y_mm;
-    f->A[3] = J[0] / det / sigma_y_mm;
-    f->c_mm = cam[0];
-    return new ceres::AutoDiffCostFunction<FixedCameraImageCost, 2, 6, 3>(f);
+    f.A[0] = J[3] / det / sigma_x_mm;
+    f.A[1] = -J[1] / det / sigma_x_mm;
+    f.A[2] = -J[2] / det / sigma_y_mm;
+    f.A[3] = J[0] / det / sigma_y_mm;
+    f.c_mm = cam[0];
+    return f;
+  }
+  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                     double sigma_y_mm) {
+    return new ceres::AutoDiffCostFunction<FixedCameraImageCost, 2, 6, 3>(
+        new FixedCameraImageCost(Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm)));
+  }
+};
+
+// Resection: the same residual with the object point a constant (block eop[6] only, 6 derivatives).
+struct ResectionCost {
+  FixedCameraImageCost f;
+  double X[3];
+  template <typename T>
+  bool operator()(const T* eop, T* r) const {
+    const T Xt[3] = {T(X[0]), T(X[1]), T(X[2])};
+    return f(eop, Xt, r);
+  }
+  static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
+                                     double sigma_y_mm, const double* X) {
+    return new ceres::AutoDiffCostFunction<ResectionCost, 2, 6>(new ResectionCost{
+        FixedCameraImageCost::Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm), {X[0], X[1], X[2]}});
+  }
+};
+
+// A control point's survey as two residual blocks of 2 rows, [(x−x0)/σx, (y−y0)/σy] and
+// [(z−z0)/σz, 0]: every residual block on a point then has 2 rows, so Ceres detects the fixed
+// structure <2, 3, 6> of the Schur eliminator (its specialised, faster code) instead of the
+// dynamic one. The cost is the same as one 3-row block.
+struct PointPrior2 {
+  double x0[2], inv_sigma[2];
+  int index[2];  // coordinates of the point; index[1] < 0: the second row is 0
+  template <typename T>
+  bool operator()(const T* X, T* r) const {
+    r[0] = (X[index[0]] - T(x0[0])) * T(inv_sigma[0]);
+    r[1] = index[1] < 0 ? T(0.0) : (X[index[1]] - T(x0[1])) * T(inv_sigma[1]);
+    return true;
+  }
+  static void Add(ceres::Problem* p, const double* x0, const double* sigma, double* X) {
+    p->AddResidualBlock(new ceres::AutoDiffCostFunction<PointPrior2, 2, 3>(new PointPrior2{
+                            {x0[0], x0[1]}, {1.0 / sigma[0], 1.0 / sigma[1]}, {0, 1}}),
+                        nullptr, X);
+    p->AddResidualBlock(new ceres::AutoDiffCostFunction<PointPrior2, 2, 3>(
+                            new PointPrior2{{x0[2], 0.0}, {1.0 / sigma[2], 0.0}, {2, -1}}),
+                        nullptr, X);
   }
 };
 
