@@ -54,6 +54,41 @@ inline double TomlNumber(const std::string& path, const std::string& key) {
   return NAN;
 }
 
+// "key = [[a, b, c], [d, e, f], [g, h, i]]" (dgsim's truth/imu.toml T matrices), row-major.
+inline Eigen::Matrix3d TomlMatrix3(const std::string& path, const std::string& key) {
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind(key + " = ", 0) != 0) continue;
+    for (char& c : line)
+      if (c == '[' || c == ']' || c == ',') c = ' ';
+    std::istringstream ss(line.substr(key.size() + 3));
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 9; ++i) ss >> m(i / 3, i % 3);
+    if (!ss.fail()) return m;
+  }
+  ADD_FAILURE() << path << ": no 3 x 3 key " << key;
+  return Eigen::Matrix3d::Constant(NAN);
+}
+
+// The rotation part of a triad's T = I + diag(scale) + M: the antisymmetric part of M as the
+// rotation R_s_b from b to the triad's own (rotated) frame, measured ≈ R_s_b·true.
+inline Eigen::Matrix3d TriadRotation(const Eigen::Matrix3d& T) {
+  const Eigen::Matrix3d A = 0.5 * (T - T.transpose());  // [v×] with v = (A21, A02, A10)
+  const Eigen::Vector3d v(A(2, 1), A(0, 2), A(1, 0));
+  // measured = (I + [v×]) true = R_s_b true with R_s_b = exp([v×]) (first order).
+  return v.norm() > 0 ? Eigen::AngleAxisd(v.norm(), v.normalized()).toRotationMatrix()
+                      : Eigen::Matrix3d::Identity();
+}
+
+// The truth expressed for a triad frame s = R_s_b·b: R_n_s = R_n_b·R_s_bᵀ.
+inline pos::Trajectory InTriadFrame(const pos::Trajectory& truth, const Eigen::Matrix3d& R_s_b) {
+  pos::Trajectory t = truth;
+  const Eigen::Quaterniond q_b_s(R_s_b.transpose());
+  for (auto& s : t.samples) s.q_b_n = (s.q_b_n * q_b_s).normalized();
+  return t;
+}
+
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;

@@ -15,11 +15,71 @@ namespace dgkit::ins {
 
 namespace {
 
-constexpr int kN = 39;
+constexpr int kN = 36;
 constexpr int kP = 0, kV = 3, kA = 6, kBg = 9, kBa = 12, kSg = 15, kSa = 18, kL = 21, kG = 24;
-constexpr int kMg = 27, kMa = 33;  // off-diagonal axis misalignments (01 02 10 12 20 21)
+// Axis misalignments: the gyro's 6 off-diagonals relative to the accelerometer triad (01 02 10
+// 12 20 21), the accelerometer's 3 symmetric ones (01 02 12).
+constexpr int kMg = 27, kMa = 33;
+constexpr int kNav = 9;  // position, velocity, attitude: the rows of F that are not diagonal
 using Mat = Eigen::Matrix<double, kN, kN>;
 using Vec = Eigen::Matrix<double, kN, 1>;
+
+// The transition Φ = I + FT + (FT)²/2 of this error model: dense in the 9 navigation rows,
+// diagonal in the others (the sensor and GNSS errors are Gauss–Markov or constant), so Φ·P·Φᵀ
+// costs 2·9·n² instead of 2·n³.
+template <typename S>
+struct SparsePhi {
+  Eigen::Matrix<S, kNav, kN> A;      // rows 0..8
+  Eigen::Matrix<S, kN - kNav, 1> d;  // diagonal of rows 9..n−1
+  template <typename T>
+  SparsePhi<T> Cast() const {
+    return {A.template cast<T>(), d.template cast<T>()};
+  }
+};
+using Phi9 = SparsePhi<double>;
+
+Phi9 IdentityPhi() {
+  Phi9 p;
+  p.A.setZero();
+  p.A.template leftCols<kNav>().setIdentity();
+  p.d.setOnes();
+  return p;
+}
+
+// Φ from F·T, given as its navigation rows Fn (9 × n) and the diagonal fd of the other rows.
+Phi9 MakePhi(const Eigen::Matrix<double, kNav, kN>& Fn,
+             const Eigen::Matrix<double, kN - kNav, 1>& fd) {
+  Phi9 p;
+  // (FT)² in the navigation rows: Fn[:, nav]·Fn + Fn[:, rest]·diag(fd).
+  Eigen::Matrix<double, kNav, kN> F2 = Fn.leftCols<kNav>() * Fn;
+  F2.rightCols<kN - kNav>() += Fn.rightCols<kN - kNav>() * fd.asDiagonal();
+  p.A = Fn + 0.5 * F2;
+  p.A.leftCols<kNav>() += Eigen::Matrix<double, kNav, kNav>::Identity();
+  p.d = Eigen::Matrix<double, kN - kNav, 1>::Ones() + fd + 0.5 * fd.cwiseProduct(fd);
+  return p;
+}
+
+// Φ·P·Φᵀ.
+Mat Propagate(const Phi9& f, const Mat& P) {
+  constexpr int kR = kN - kNav;
+  Mat out;
+  const Eigen::Matrix<double, kNav, kN> B = f.A * P;  // (ΦP) navigation rows
+  out.topLeftCorner<kNav, kNav>().noalias() = B * f.A.transpose();
+  out.topRightCorner<kNav, kR>() = B.rightCols<kR>() * f.d.asDiagonal();
+  out.bottomLeftCorner<kR, kNav>() = out.topRightCorner<kNav, kR>().transpose();
+  out.bottomRightCorner<kR, kR>() =
+      f.d.asDiagonal() * P.bottomRightCorner<kR, kR>() * f.d.asDiagonal();
+  return out;
+}
+
+// P·Φᵀ.
+Mat TimesPhiT(const Mat& P, const Phi9& f) {
+  constexpr int kR = kN - kNav;
+  Mat out;
+  out.leftCols<kNav>().noalias() = P * f.A.transpose();
+  out.rightCols<kR>() = P.rightCols<kR>() * f.d.asDiagonal();
+  return out;
+}
 
 Eigen::Quaterniond QuatFromRotVec(const Eigen::Vector3d& v) {
   const double a = v.norm();
@@ -54,10 +114,11 @@ Mat UnpackFull(const Packed& p) {
 // prior and posterior covariance and the correction applied at the node.
 struct Node {
   size_t out_index = 0;  // output samples up to (and including) this index belong before the node
-  Eigen::Matrix<float, kN, kN> Phi;  // previous node -> this node (single precision: memory)
+  SparsePhi<float> Phi;  // previous node -> this node (single precision: memory)
   Packed P_post;         // the prior is Φ·P_post(previous)·Φᵀ + diag(qT), recomputed backward
   Vec qT = Vec::Zero();  // the process noise added over the span
   Vec dx = Vec::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero(), ba = Eigen::Vector3d::Zero();  // after the update
 };
 
 // Applies an error-state correction to the nominal state (closed loop).
@@ -77,9 +138,11 @@ void Correct(const Vec& dx, NavState* s, Eigen::Vector3d* bg, Eigen::Vector3d* b
   *lever += dx.segment<3>(kL);
   *gnss_bias += dx.segment<3>(kG);
   static constexpr int kI[6] = {0, 0, 1, 1, 2, 2}, kJ[6] = {1, 2, 0, 2, 0, 1};
-  for (int i = 0; i < 6; ++i) {
-    (*Mg)(kI[i], kJ[i]) += dx[kMg + i];
-    (*Ma)(kI[i], kJ[i]) += dx[kMa + i];
+  for (int i = 0; i < 6; ++i) (*Mg)(kI[i], kJ[i]) += dx[kMg + i];
+  static constexpr int kSI[3] = {0, 0, 1}, kSJ[3] = {1, 2, 2};
+  for (int i = 0; i < 3; ++i) {
+    (*Ma)(kSI[i], kSJ[i]) += dx[kMa + i];
+    (*Ma)(kSJ[i], kSI[i]) += dx[kMa + i];
   }
 }
 
@@ -92,6 +155,13 @@ Eigen::Matrix<double, 3, 6> OffDiagJacobian(const Eigen::Vector3d& w) {
   J(1, 3) = w.z();
   J(2, 4) = w.x();
   J(2, 5) = w.y();
+  return J;
+}
+
+// d(S·w)/d(s01, s02, s12) for a symmetric off-diagonal S.
+Eigen::Matrix3d SymOffDiagJacobian(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d J;
+  J << w.y(), w.z(), 0, w.x(), 0, w.z(), 0, w.x(), w.y();
   return J;
 }
 
@@ -268,10 +338,17 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   Eigen::Matrix3d Mg = Eigen::Matrix3d::Zero(), Ma = Eigen::Matrix3d::Zero();
   const bool misalign = o.estimate_misalignment && o.estimate_scale_factors;
   if (misalign) {
-    for (int i = 0; i < 6; ++i) {
-      P(kMg + i, kMg + i) = std::pow(o.noise.gyro_misalignment_sigma_rad, 2);
-      P(kMa + i, kMa + i) = std::pow(o.noise.accel_misalignment_sigma_rad, 2);
-    }
+    // Per off-diagonal element of either triad σ_g, σ_a (independent). The accelerometer's
+    // symmetric part s_ij = (m_ij + m_ji)/2: σ_a²/2; the gyro's relative to the accelerometer
+    // triad m_ij − a_ij (a_ij = (m_a,ij − m_a,ji)/2, its rotation part): σ_g² + σ_a²/2, with
+    // −σ_a²/2 between the elements ij and ji.
+    const double vg = std::pow(o.noise.gyro_misalignment_sigma_rad, 2);
+    const double va = std::pow(o.noise.accel_misalignment_sigma_rad, 2);
+    for (int i = 0; i < 6; ++i) P(kMg + i, kMg + i) = vg + 0.5 * va;
+    // Pairs (01, 10), (02, 20), (12, 21) in the order 01 02 10 12 20 21.
+    for (auto [a, b] : {std::pair{0, 2}, {1, 4}, {3, 5}})
+      P(kMg + a, kMg + b) = P(kMg + b, kMg + a) = -0.5 * va;
+    for (int i = 0; i < 3; ++i) P(kMa + i, kMa + i) = 0.5 * va;
   }
   if (gnss_gm) P.block<3, 3>(kG, kG) = I3 * o.gnss_correlated_sigma_m * o.gnss_correlated_sigma_m;
   // Active states (others keep zero variance and are never corrected).
@@ -305,7 +382,9 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   {
     Node n0;
     n0.out_index = 0;
-    n0.Phi.setIdentity();
+    n0.Phi = IdentityPhi().Cast<float>();
+    n0.bg = bg;
+    n0.ba = ba;
     n0.P_post = PackFull(P);
     if (o.smooth) nodes.push_back(n0);
     out.back().cov = pos::Pack(P.block<9, 9>(0, 0));
@@ -329,6 +408,13 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   int consecutive_rejects = 0;
   const double Rg = 6.371e6;
   Increment prev_inc;
+  // T̂⁻¹ of both triads, recomputed after each correction.
+  Eigen::Matrix3d Tg_inv = Eigen::Matrix3d::Identity(), Ta_inv = Eigen::Matrix3d::Identity();
+  auto update_T_inv = [&] {
+    Tg_inv = (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sg.asDiagonal()) + Mg).inverse();
+    Ta_inv = (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sa.asDiagonal()) + Ma).inverse();
+  };
+  update_T_inv();
   for (size_t k = k0 + 1; k < S.size(); ++k) {
     const io::ImuSample& smp = S[k];
     double dt = smp.dt_s > 0 ? smp.dt_s : static_cast<double>(smp.t - S[k - 1].t) * 1e-9;
@@ -357,12 +443,8 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     Increment inc;
     inc.dt_s = dt;
     if (misalign) {
-      const Eigen::Matrix3d Tg =
-          Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sg.asDiagonal()) + Mg;
-      const Eigen::Matrix3d Ta =
-          Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sa.asDiagonal()) + Ma;
-      inc.dtheta_b_rad = Tg.inverse() * (smp.dtheta_b_rad - bg * dt);
-      inc.dv_b_mps = Ta.inverse() * (smp.dv_b_mps - ba * dt);
+      inc.dtheta_b_rad = Tg_inv * (smp.dtheta_b_rad - bg * dt);
+      inc.dv_b_mps = Ta_inv * (smp.dv_b_mps - ba * dt);
     } else {
       inc.dtheta_b_rad = (smp.dtheta_b_rad - bg * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sg);
       inc.dv_b_mps = (smp.dv_b_mps - ba * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sa);
@@ -384,7 +466,9 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       const Eigen::Vector3d w_ie = EarthRateN(s.lat_rad);
       const Eigen::Vector3d w_en = TransportRateN(s.lat_rad, s.h_m, s.v_n_mps);
       const EarthRadii er = Radii(s.lat_rad);
-      Mat F = Mat::Zero();
+      // F: its navigation rows (9 × n) and the diagonal of the others.
+      Eigen::Matrix<double, kNav, kN> F = Eigen::Matrix<double, kNav, kN>::Zero();
+      Eigen::Matrix<double, kN - kNav, 1> Fd = Eigen::Matrix<double, kN - kNav, 1>::Zero();
       F.block<3, 3>(kP, kV) = I3;
       F(kV + 2, kP + 2) = 2 * 9.8 / Rg;
       F.block<3, 3>(kV, kA) = -rot::Skew(f_n);
@@ -392,7 +476,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       F.block<3, 3>(kV, kBa) = -R;
       F.block<3, 3>(kV, kSa) = -R * f_b.asDiagonal();
       if (misalign) {
-        F.block<3, 6>(kV, kMa) = -R * OffDiagJacobian(f_b);
+        F.block<3, 3>(kV, kMa) = -R * SymOffDiagJacobian(f_b);
         F.block<3, 6>(kA, kMg) = -R * OffDiagJacobian(w_b);
       }
       Eigen::Matrix3d Jv = Eigen::Matrix3d::Zero();
@@ -403,15 +487,14 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       F.block<3, 3>(kA, kA) = -rot::Skew(w_ie + w_en);
       F.block<3, 3>(kA, kBg) = -R;
       F.block<3, 3>(kA, kSg) = -R * w_b.asDiagonal();
-      F.block<3, 3>(kBg, kBg) = -I3 / o.noise.gyro_bias_tau_s;
-      F.block<3, 3>(kBa, kBa) = -I3 / o.noise.accel_bias_tau_s;
-      if (gnss_gm) F.block<3, 3>(kG, kG) = -I3 / o.gnss_correlation_s;
+      Fd.segment<3>(kBg - kNav).setConstant(-1 / o.noise.gyro_bias_tau_s);
+      Fd.segment<3>(kBa - kNav).setConstant(-1 / o.noise.accel_bias_tau_s);
+      if (gnss_gm) Fd.segment<3>(kG - kNav).setConstant(-1 / o.gnss_correlation_s);
       if (!o.estimate_scale_factors) {
         F.block<3, 3>(kV, kSa).setZero();
         F.block<3, 3>(kA, kSg).setZero();
       }
-      const Mat FT = F * acc_T;
-      const Mat Phi = Mat::Identity() + FT + 0.5 * FT * FT;
+      const Phi9 Phi = MakePhi(F * acc_T, Fd * acc_T);
       Vec qd = Vec::Zero();
       qd.segment<3>(kV).setConstant(q_a);
       qd.segment<3>(kA).setConstant(q_g);
@@ -419,11 +502,11 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       qd.segment<3>(kBa).setConstant(q_ba);
       qd.segment<3>(kG).setConstant(q_gn);
       // Q ≈ Qc·T (the spans are ≤ 0.1 s: the Φ·Qc·Φᵀ terms are second order).
-      P = Phi * P * Phi.transpose();
+      P = Propagate(Phi, P);
       P.diagonal() += qd * acc_T;
       P = 0.5 * (P + P.transpose());
       Node node;
-      node.Phi = Phi.cast<float>();
+      node.Phi = Phi.Cast<float>();
       node.qT = qd * acc_T;
       const Eigen::Matrix<double, 9, 9> prior9 = P.block<9, 9>(0, 0);
       acc_dth.setZero();
@@ -474,6 +557,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
         P -= K * Sm * K.transpose();
         P = 0.5 * (P + P.transpose());
         Correct(dx, &ns, &bg, &ba, &sg, &sa, &lever, &gnss_bias, &Mg, &Ma);
+        update_T_inv();
         node.dx += dx;
         ++st.gnss_used;
         t_last_fix = fx.t;
@@ -494,8 +578,14 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       }
       if (o.smooth) {
         node.P_post = PackFull(P);
+        node.bg = bg;
+        node.ba = ba;
         nodes.push_back(node);
       }
+      if (o.record_sensor_errors)
+        res.sensor_forward.push_back({mech.state().t, bg, ba,
+                                      P.diagonal().segment<3>(kBg).cwiseSqrt(),
+                                      P.diagonal().segment<3>(kBa).cwiseSqrt()});
     } else if ((k - k0) % static_cast<size_t>(std::max(1, o.output_every)) == 0) {
       out.push_back(ToSample(mech.state()));
     }
@@ -512,6 +602,8 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   st.accel_scale_ppm = sa * 1e6;
   st.r_b_ant_m = lever;
   st.r_b_ant_sigma_m = P.block<3, 3>(kL, kL).diagonal().cwiseSqrt();
+  st.gyro_misalignment = Mg;
+  st.accel_misalignment = Ma;
   res.forward.source = "dgkit ins LC forward (" + imu.source + ")";
 
   if (!o.smooth) return res;
@@ -525,11 +617,11 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   Eigen::MatrixXd Pp(na, na), M(na, na);
   for (size_t jj = J - 1; jj-- > 0;) {
     const Mat Ppost = UnpackFull(nodes[jj].P_post);
-    const Mat Phi = nodes[jj + 1].Phi.cast<double>();
-    Mat Pprior = Phi * Ppost * Phi.transpose();
+    const Phi9 Phi = nodes[jj + 1].Phi.Cast<double>();
+    Mat Pprior = Propagate(Phi, Ppost);
     Pprior.diagonal() += nodes[jj + 1].qT;
     // A = Ppost Phi^T Pprior^-1 on the active states.
-    const Mat C = Ppost * Phi.transpose();
+    const Mat C = TimesPhiT(Ppost, Phi);
     for (int a = 0; a < na; ++a)
       for (int b = 0; b < na; ++b) {
         Pp(a, b) = Pprior(active[a], active[b]);
@@ -544,6 +636,12 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     Ps[jj] = Ppost + A * (Ps[jj + 1] - Pprior) * A.transpose();
     Ps[jj] = 0.5 * (Ps[jj] + Ps[jj].transpose());
   }
+  if (o.record_sensor_errors)
+    for (size_t j = 0; j < J; ++j)
+      res.sensor_smoothed.push_back(
+          {res.forward.samples[nodes[j].out_index].t, nodes[j].bg + e[j].segment<3>(kBg),
+           nodes[j].ba + e[j].segment<3>(kBa), Ps[j].diagonal().segment<3>(kBg).cwiseSqrt(),
+           Ps[j].diagonal().segment<3>(kBa).cwiseSqrt()});
   pos::Trajectory& sm = res.smoothed;
   if (o.keep_forward) {
     sm.samples = res.forward.samples;

@@ -35,7 +35,12 @@ struct LcOptions {
   double r_b_ant_sigma_m = 0.05;  // per axis
   bool estimate_lever_arm = true;
   bool estimate_scale_factors = true;
-  bool estimate_misalignment = true;  // the 6 + 6 off-diagonal axis misalignments (with scale)
+  // The axis misalignments (with scale): the accelerometer triad's non-orthogonality (3
+  // symmetric off-diagonals) and the gyro triad's 6 off-diagonals relative to the accelerometer
+  // triad (its non-orthogonality and its rotation against it). The rotation common to both
+  // triads is unobservable: the filter's body frame is the accelerometer triad's (docs/ins.md).
+  bool estimate_misalignment = true;
+  bool record_sensor_errors = false;  // LcResult::sensor_forward / sensor_smoothed at each node
   bool smooth = true;
   bool keep_forward = true;           // false with smooth: the forward result is smoothed in place
   double gnss_sigma_floor_m = 0.005;  // per axis, added in quadrature to the file's σ
@@ -49,6 +54,15 @@ struct LcOptions {
   double cov_step_s = 0.1;           // longest covariance propagation step (a smoother node)
   double max_imu_gap_s = 1.0;        // longer gaps are an error (the solution would have to split)
   int output_every = 1;              // every n-th IMU sample into the trajectory
+};
+
+// The filter's IMU error estimates at a covariance node (record_sensor_errors).
+struct SensorEstimate {
+  GpsTime t;
+  Eigen::Vector3d gyro_bias_rps = Eigen::Vector3d::Zero(),
+                  accel_bias_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sd_gyro_bias_rps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sd_accel_bias_mps2 = Eigen::Vector3d::Zero();
 };
 
 struct Outage {
@@ -74,12 +88,18 @@ struct LcStats {
   Eigen::Vector3d accel_scale_ppm = Eigen::Vector3d::Zero();
   Eigen::Vector3d r_b_ant_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d r_b_ant_sigma_m = Eigen::Vector3d::Zero();
+  // Estimated off-diagonal parts of T − I (T = I + diag(scale) + M; measured = T·true + bias):
+  // the accelerometer's symmetric (non-orthogonality), the gyro's relative to the accelerometer
+  // triad (the final forward estimates).
+  Eigen::Matrix3d gyro_misalignment = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d accel_misalignment = Eigen::Matrix3d::Zero();
 };
 
 struct LcResult {
   pos::Trajectory forward;   // filtered (empty when smoothing in place)
   pos::Trajectory smoothed;  // RTS (empty with smooth = false)
   LcStats stats;
+  std::vector<SensorEstimate> sensor_forward, sensor_smoothed;  // record_sensor_errors
 };
 
 Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<GnssFix>& gnss,
