@@ -3,7 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -163,6 +168,23 @@ Eigen::Matrix3d SymOffDiagJacobian(const Eigen::Vector3d& w) {
   Eigen::Matrix3d J;
   J << w.y(), w.z(), 0, w.x(), 0, w.z(), 0, w.x(), w.y();
   return J;
+}
+
+// Transparent huge pages for a large output buffer (Linux, THP in "madvise" mode): an hour at
+// 205 Hz is 0.74 M samples, and first-touch page faults on 4 kB pages took ~30 % of the forward
+// pass. Only advice: no effect elsewhere.
+template <typename T>
+void AdviseHugePages(std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const size_t bytes = v.capacity() * sizeof(T);
+  if (bytes < (8u << 20)) return;
+  const uintptr_t page = 4096;
+  const uintptr_t b = (reinterpret_cast<uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+  const uintptr_t e = (reinterpret_cast<uintptr_t>(v.data()) + bytes) & ~(page - 1);
+  if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
 }
 
 pos::PosSample ToSample(const NavState& s) {
@@ -370,6 +392,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   size_t prev_out_index = 0;
   std::vector<pos::PosSample>& out = res.forward.samples;
   out.reserve((S.size() - k0) / std::max(1, o.output_every) + 2);
+  AdviseHugePages(out);
   out.push_back(ToSample(s0));
   std::vector<Node> nodes;
   // One node per GNSS epoch and per cov_step_s without one: reserve both (a reallocation would
@@ -568,9 +591,12 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       node.out_index = out.size() - 1;
       {
         const double t0 = out[prev_out_index].t.seconds(), t1 = out[node.out_index].t.seconds();
+        // Linear in the packed form (the same as packing the interpolated matrix).
+        const pos::PackedCov9 pa = pos::Pack(prev_post9), pb = pos::Pack(prior9);
         for (size_t i = prev_out_index + 1; i < node.out_index; ++i) {
-          const double u = t1 > t0 ? (out[i].t.seconds() - t0) / (t1 - t0) : 0;
-          out[i].cov = pos::Pack((1 - u) * prev_post9 + u * prior9);
+          const float u =
+              t1 > t0 ? static_cast<float>((out[i].t.seconds() - t0) / (t1 - t0)) : 0.0f;
+          for (size_t c = 0; c < pa.size(); ++c) out[i].cov[c] = pa[c] + u * (pb[c] - pa[c]);
         }
         prev_post9 = P.block<9, 9>(0, 0);
         out[node.out_index].cov = pos::Pack(prev_post9);

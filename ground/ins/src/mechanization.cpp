@@ -64,7 +64,12 @@ void Mechanizer::Step(const Increment& inc, GpsTime t) {
   const Eigen::Vector3d v_x =
       prev_ok ? Eigen::Vector3d(1.5 * s0.v_n_mps - 0.5 * prev_state_.v_n_mps) : s0.v_n_mps;
   const Eigen::Vector3d w_ie = EarthRateN(lat_x), w_en = TransportRateN(lat_x, h_x, v_x);
-  const Eigen::Vector3d g = GravityN(lat_x, h_x);
+  if (std::abs(lat_x - g_lat_rad_) > 1e-7 || std::abs(h_x - g_h_m_) > 0.01) {
+    g_n_ = GravityN(lat_x, h_x);
+    g_lat_rad_ = lat_x;
+    g_h_m_ = h_x;
+  }
+  const Eigen::Vector3d& g = g_n_;
 
   // Velocity: specific force with the rotation and sculling corrections.
   const Eigen::Vector3d& dth = inc.dtheta_b_rad;

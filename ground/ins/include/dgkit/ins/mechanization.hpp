@@ -51,6 +51,10 @@ class Mechanizer {
   NavState state_, prev_state_;
   Increment prev_inc_;
   bool have_prev_ = false;
+  // Normal gravity, recomputed when the latitude moves by 1e-7 rad (0.6 m: < 5e-9 m/s²) or the
+  // height by 1 cm (3e-8 m/s²) — GeographicLib's evaluation was 10 % of an hour's forward pass.
+  double g_lat_rad_ = 1e9, g_h_m_ = 1e9;
+  Eigen::Vector3d g_n_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace dgkit::ins
