@@ -3,6 +3,7 @@
 // tests/bench/ins_bench.sh) with 10 Hz antenna positions (truth + 1 cm noise, fixed seed).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -98,6 +99,48 @@ void Run(benchmark::State& state, bool smooth) {
   }
   state.counters["imu_samples"] = static_cast<double>(d.imu.samples.size());
 }
+
+// The same hour at the ADIS16488's full 2460 Hz: every 205 Hz sample split into 12 equal
+// increments (the filter's cost does not depend on the values), output every 12th sample (the
+// output at every sample would be 2.4 GB).
+void BM_LcForwardOneHour2460Hz(benchmark::State& state) {
+  const Data& d = TheData();
+  if (!d.ok) {
+    state.SkipWithError("no data (DGKIT_INS_BENCH_DIR)");
+    return;
+  }
+  dgkit::io::ImuSeries hi;
+  hi.source = d.imu.source + " (split to 12x)";
+  hi.nominal_rate_hz = 12 * d.imu.nominal_rate_hz;
+  hi.samples.reserve(12 * d.imu.samples.size());
+  for (const auto& smp : d.imu.samples) {
+    const int64_t step_ns = std::llround(smp.dt_s * 1e9 / 12);
+    for (int j = 11; j >= 0; --j) {
+      dgkit::io::ImuSample x = smp;
+      x.t = smp.t - j * step_ns;
+      x.dt_s = smp.dt_s / 12;
+      x.dtheta_b_rad = smp.dtheta_b_rad / 12;
+      x.dv_b_mps = smp.dv_b_mps / 12;
+      hi.samples.push_back(x);
+    }
+  }
+  dgkit::ins::LcOptions o;
+  o.noise = *dgkit::ins::ImuPreset("adis16488");
+  o.r_b_ant_m = {-0.35, 0.02, -0.42};
+  o.smooth = false;
+  o.output_every = 12;
+  for (auto _ : state) {
+    auto r = dgkit::ins::RunLooselyCoupled(hi, d.fixes, o);
+    if (!r.ok()) {
+      state.SkipWithError(r.message().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(r->forward.samples.data());
+    state.counters["updates"] = static_cast<double>(r->stats.gnss_used);
+  }
+  state.counters["imu_samples"] = static_cast<double>(hi.samples.size());
+}
+BENCHMARK(BM_LcForwardOneHour2460Hz)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_LcForwardOneHour(benchmark::State& s) {
   Run(s, false);
