@@ -635,10 +635,28 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   if (!o.smooth) return res;
 
   // ---- RTS backward pass over the nodes ----
+  // The smoothed error and covariance of a node are applied to the output samples before it as
+  // soon as they are known, so only the next node's are kept (not one 36 × 36 per node).
+  pos::Trajectory& sm = res.smoothed;
+  if (o.keep_forward) {
+    sm.samples = res.forward.samples;
+  } else {
+    sm.samples.swap(res.forward.samples);
+  }
+  sm.source = "dgkit ins LC + RTS (" + imu.source + ")";
   const size_t J = nodes.size();
-  std::vector<Vec> e(J, Vec::Zero());  // smoothed error after the node's update
-  std::vector<Mat> Ps(J);
-  Ps[J - 1] = UnpackFull(nodes[J - 1].P_post);
+  Vec e_next = Vec::Zero();  // smoothed error after the next node's update
+  Mat Ps_next = UnpackFull(nodes[J - 1].P_post);
+  CorrectSample(e_next.head<9>(), &sm.samples.back());
+  sm.samples.back().cov = pos::Pack(Ps_next.block<9, 9>(0, 0));
+  auto record = [&](size_t j, const Vec& e, const Mat& Ps) {
+    if (o.record_sensor_errors)
+      res.sensor_smoothed.push_back(
+          {sm.samples[nodes[j].out_index].t, nodes[j].bg + e.segment<3>(kBg),
+           nodes[j].ba + e.segment<3>(kBa), Ps.diagonal().segment<3>(kBg).cwiseSqrt(),
+           Ps.diagonal().segment<3>(kBa).cwiseSqrt()});
+  };
+  record(J - 1, e_next, Ps_next);
   const int na = static_cast<int>(active.size());
   Eigen::MatrixXd Pp(na, na), M(na, na);
   for (size_t jj = J - 1; jj-- > 0;) {
@@ -657,49 +675,29 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     Mat A = Mat::Zero();
     for (int a = 0; a < na; ++a)
       for (int b = 0; b < na; ++b) A(active[a], active[b]) = Asub(a, b);
-    const Vec e_prior_next = e[jj + 1] + nodes[jj + 1].dx;
-    e[jj] = A * e_prior_next;
-    Ps[jj] = Ppost + A * (Ps[jj + 1] - Pprior) * A.transpose();
-    Ps[jj] = 0.5 * (Ps[jj] + Ps[jj].transpose());
-  }
-  if (o.record_sensor_errors)
-    for (size_t j = 0; j < J; ++j)
-      res.sensor_smoothed.push_back(
-          {res.forward.samples[nodes[j].out_index].t, nodes[j].bg + e[j].segment<3>(kBg),
-           nodes[j].ba + e[j].segment<3>(kBa), Ps[j].diagonal().segment<3>(kBg).cwiseSqrt(),
-           Ps[j].diagonal().segment<3>(kBa).cwiseSqrt()});
-  pos::Trajectory& sm = res.smoothed;
-  if (o.keep_forward) {
-    sm.samples = res.forward.samples;
-  } else {
-    sm.samples.swap(res.forward.samples);
-  }
-  sm.source = "dgkit ins LC + RTS (" + imu.source + ")";
-  // Corrections between nodes: from the node's smoothed error (after its update) to the next
-  // node's (before its update), linearly in time.
-  for (size_t j = 0; j + 1 < J; ++j) {
-    const size_t i0 = nodes[j].out_index, i1 = nodes[j + 1].out_index;
-    const Eigen::Matrix<double, 9, 1> ea = e[j].head<9>();
-    const Eigen::Matrix<double, 9, 1> eb = (e[j + 1] + nodes[j + 1].dx).head<9>();
+    const Vec e_prior_next = e_next + nodes[jj + 1].dx;
+    const Vec e = A * e_prior_next;
+    Mat Ps = Ppost + A * (Ps_next - Pprior) * A.transpose();
+    Ps = 0.5 * (Ps + Ps.transpose());
+    // The samples from this node up to the next: the correction from this node's smoothed error
+    // (after its update) to the next node's (before its update), linearly in time; the
+    // covariance likewise between the two smoothed covariances.
+    const size_t i0 = nodes[jj].out_index, i1 = nodes[jj + 1].out_index;
+    const Eigen::Matrix<double, 9, 1> ea = e.head<9>(), eb = e_prior_next.head<9>();
+    const pos::PackedCov9 pa = pos::Pack(Ps.block<9, 9>(0, 0));
+    const pos::PackedCov9 pb = pos::Pack(Ps_next.block<9, 9>(0, 0));
     const double t0 = sm.samples[i0].t.seconds(), t1 = sm.samples[i1].t.seconds();
     for (size_t i = i0; i < i1; ++i) {
       const double u = t1 > t0 ? (sm.samples[i].t.seconds() - t0) / (t1 - t0) : 0;
       CorrectSample((1 - u) * ea + u * eb, &sm.samples[i]);
+      const float uf = static_cast<float>(u);
+      for (size_t c = 0; c < pa.size(); ++c) sm.samples[i].cov[c] = pa[c] + uf * (pb[c] - pa[c]);
     }
+    record(jj, e, Ps);
+    e_next = e;
+    Ps_next = Ps;
   }
-  CorrectSample(e[J - 1].head<9>(), &sm.samples.back());
-  // Smoothed covariance, and the node-to-node prior for the span before each node.
-  {
-    for (size_t j = 0; j + 1 < J; ++j) {
-      const size_t i0 = nodes[j].out_index, i1 = nodes[j + 1].out_index;
-      const double t0 = sm.samples[i0].t.seconds(), t1 = sm.samples[i1].t.seconds();
-      for (size_t i = i0; i < i1; ++i) {
-        const double u = t1 > t0 ? (sm.samples[i].t.seconds() - t0) / (t1 - t0) : 0;
-        sm.samples[i].cov = pos::Pack(((1 - u) * Ps[j] + u * Ps[j + 1]).block<9, 9>(0, 0));
-      }
-    }
-    sm.samples.back().cov = pos::Pack(Ps[J - 1].block<9, 9>(0, 0));
-  }
+  std::reverse(res.sensor_smoothed.begin(), res.sensor_smoothed.end());
   return res;
 }
 
