@@ -3,7 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -15,11 +20,71 @@ namespace dgkit::ins {
 
 namespace {
 
-constexpr int kN = 39;
+constexpr int kN = 36;
 constexpr int kP = 0, kV = 3, kA = 6, kBg = 9, kBa = 12, kSg = 15, kSa = 18, kL = 21, kG = 24;
-constexpr int kMg = 27, kMa = 33;  // off-diagonal axis misalignments (01 02 10 12 20 21)
+// Axis misalignments: the gyro's 6 off-diagonals relative to the accelerometer triad (01 02 10
+// 12 20 21), the accelerometer's 3 symmetric ones (01 02 12).
+constexpr int kMg = 27, kMa = 33;
+constexpr int kNav = 9;  // position, velocity, attitude: the rows of F that are not diagonal
 using Mat = Eigen::Matrix<double, kN, kN>;
 using Vec = Eigen::Matrix<double, kN, 1>;
+
+// The transition Φ = I + FT + (FT)²/2 of this error model: dense in the 9 navigation rows,
+// diagonal in the others (the sensor and GNSS errors are Gauss–Markov or constant), so Φ·P·Φᵀ
+// costs 2·9·n² instead of 2·n³.
+template <typename S>
+struct SparsePhi {
+  Eigen::Matrix<S, kNav, kN> A;      // rows 0..8
+  Eigen::Matrix<S, kN - kNav, 1> d;  // diagonal of rows 9..n−1
+  template <typename T>
+  SparsePhi<T> Cast() const {
+    return {A.template cast<T>(), d.template cast<T>()};
+  }
+};
+using Phi9 = SparsePhi<double>;
+
+Phi9 IdentityPhi() {
+  Phi9 p;
+  p.A.setZero();
+  p.A.template leftCols<kNav>().setIdentity();
+  p.d.setOnes();
+  return p;
+}
+
+// Φ from F·T, given as its navigation rows Fn (9 × n) and the diagonal fd of the other rows.
+Phi9 MakePhi(const Eigen::Matrix<double, kNav, kN>& Fn,
+             const Eigen::Matrix<double, kN - kNav, 1>& fd) {
+  Phi9 p;
+  // (FT)² in the navigation rows: Fn[:, nav]·Fn + Fn[:, rest]·diag(fd).
+  Eigen::Matrix<double, kNav, kN> F2 = Fn.leftCols<kNav>() * Fn;
+  F2.rightCols<kN - kNav>() += Fn.rightCols<kN - kNav>() * fd.asDiagonal();
+  p.A = Fn + 0.5 * F2;
+  p.A.leftCols<kNav>() += Eigen::Matrix<double, kNav, kNav>::Identity();
+  p.d = Eigen::Matrix<double, kN - kNav, 1>::Ones() + fd + 0.5 * fd.cwiseProduct(fd);
+  return p;
+}
+
+// Φ·P·Φᵀ.
+Mat Propagate(const Phi9& f, const Mat& P) {
+  constexpr int kR = kN - kNav;
+  Mat out;
+  const Eigen::Matrix<double, kNav, kN> B = f.A * P;  // (ΦP) navigation rows
+  out.topLeftCorner<kNav, kNav>().noalias() = B * f.A.transpose();
+  out.topRightCorner<kNav, kR>() = B.rightCols<kR>() * f.d.asDiagonal();
+  out.bottomLeftCorner<kR, kNav>() = out.topRightCorner<kNav, kR>().transpose();
+  out.bottomRightCorner<kR, kR>() =
+      f.d.asDiagonal() * P.bottomRightCorner<kR, kR>() * f.d.asDiagonal();
+  return out;
+}
+
+// P·Φᵀ.
+Mat TimesPhiT(const Mat& P, const Phi9& f) {
+  constexpr int kR = kN - kNav;
+  Mat out;
+  out.leftCols<kNav>().noalias() = P * f.A.transpose();
+  out.rightCols<kR>() = P.rightCols<kR>() * f.d.asDiagonal();
+  return out;
+}
 
 Eigen::Quaterniond QuatFromRotVec(const Eigen::Vector3d& v) {
   const double a = v.norm();
@@ -54,10 +119,11 @@ Mat UnpackFull(const Packed& p) {
 // prior and posterior covariance and the correction applied at the node.
 struct Node {
   size_t out_index = 0;  // output samples up to (and including) this index belong before the node
-  Eigen::Matrix<float, kN, kN> Phi;  // previous node -> this node (single precision: memory)
+  SparsePhi<float> Phi;  // previous node -> this node (single precision: memory)
   Packed P_post;         // the prior is Φ·P_post(previous)·Φᵀ + diag(qT), recomputed backward
   Vec qT = Vec::Zero();  // the process noise added over the span
   Vec dx = Vec::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero(), ba = Eigen::Vector3d::Zero();  // after the update
 };
 
 // Applies an error-state correction to the nominal state (closed loop).
@@ -77,9 +143,11 @@ void Correct(const Vec& dx, NavState* s, Eigen::Vector3d* bg, Eigen::Vector3d* b
   *lever += dx.segment<3>(kL);
   *gnss_bias += dx.segment<3>(kG);
   static constexpr int kI[6] = {0, 0, 1, 1, 2, 2}, kJ[6] = {1, 2, 0, 2, 0, 1};
-  for (int i = 0; i < 6; ++i) {
-    (*Mg)(kI[i], kJ[i]) += dx[kMg + i];
-    (*Ma)(kI[i], kJ[i]) += dx[kMa + i];
+  for (int i = 0; i < 6; ++i) (*Mg)(kI[i], kJ[i]) += dx[kMg + i];
+  static constexpr int kSI[3] = {0, 0, 1}, kSJ[3] = {1, 2, 2};
+  for (int i = 0; i < 3; ++i) {
+    (*Ma)(kSI[i], kSJ[i]) += dx[kMa + i];
+    (*Ma)(kSJ[i], kSI[i]) += dx[kMa + i];
   }
 }
 
@@ -93,6 +161,30 @@ Eigen::Matrix<double, 3, 6> OffDiagJacobian(const Eigen::Vector3d& w) {
   J(2, 4) = w.x();
   J(2, 5) = w.y();
   return J;
+}
+
+// d(S·w)/d(s01, s02, s12) for a symmetric off-diagonal S.
+Eigen::Matrix3d SymOffDiagJacobian(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d J;
+  J << w.y(), w.z(), 0, w.x(), 0, w.z(), 0, w.x(), w.y();
+  return J;
+}
+
+// Transparent huge pages for a large output buffer (Linux, THP in "madvise" mode): an hour at
+// 205 Hz is 0.74 M samples, and first-touch page faults on 4 kB pages took ~30 % of the forward
+// pass. Only advice: no effect elsewhere.
+template <typename T>
+void AdviseHugePages(std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const size_t bytes = v.capacity() * sizeof(T);
+  if (bytes < (8u << 20)) return;
+  const uintptr_t page = 4096;
+  const uintptr_t b = (reinterpret_cast<uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+  const uintptr_t e = (reinterpret_cast<uintptr_t>(v.data()) + bytes) & ~(page - 1);
+  if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
 }
 
 pos::PosSample ToSample(const NavState& s) {
@@ -268,10 +360,17 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   Eigen::Matrix3d Mg = Eigen::Matrix3d::Zero(), Ma = Eigen::Matrix3d::Zero();
   const bool misalign = o.estimate_misalignment && o.estimate_scale_factors;
   if (misalign) {
-    for (int i = 0; i < 6; ++i) {
-      P(kMg + i, kMg + i) = std::pow(o.noise.gyro_misalignment_sigma_rad, 2);
-      P(kMa + i, kMa + i) = std::pow(o.noise.accel_misalignment_sigma_rad, 2);
-    }
+    // Per off-diagonal element of either triad σ_g, σ_a (independent). The accelerometer's
+    // symmetric part s_ij = (m_ij + m_ji)/2: σ_a²/2; the gyro's relative to the accelerometer
+    // triad m_ij − a_ij (a_ij = (m_a,ij − m_a,ji)/2, its rotation part): σ_g² + σ_a²/2, with
+    // −σ_a²/2 between the elements ij and ji.
+    const double vg = std::pow(o.noise.gyro_misalignment_sigma_rad, 2);
+    const double va = std::pow(o.noise.accel_misalignment_sigma_rad, 2);
+    for (int i = 0; i < 6; ++i) P(kMg + i, kMg + i) = vg + 0.5 * va;
+    // Pairs (01, 10), (02, 20), (12, 21) in the order 01 02 10 12 20 21.
+    for (auto [a, b] : {std::pair{0, 2}, {1, 4}, {3, 5}})
+      P(kMg + a, kMg + b) = P(kMg + b, kMg + a) = -0.5 * va;
+    for (int i = 0; i < 3; ++i) P(kMa + i, kMa + i) = 0.5 * va;
   }
   if (gnss_gm) P.block<3, 3>(kG, kG) = I3 * o.gnss_correlated_sigma_m * o.gnss_correlated_sigma_m;
   // Active states (others keep zero variance and are never corrected).
@@ -293,6 +392,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   size_t prev_out_index = 0;
   std::vector<pos::PosSample>& out = res.forward.samples;
   out.reserve((S.size() - k0) / std::max(1, o.output_every) + 2);
+  AdviseHugePages(out);
   out.push_back(ToSample(s0));
   std::vector<Node> nodes;
   // One node per GNSS epoch and per cov_step_s without one: reserve both (a reallocation would
@@ -305,7 +405,9 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   {
     Node n0;
     n0.out_index = 0;
-    n0.Phi.setIdentity();
+    n0.Phi = IdentityPhi().Cast<float>();
+    n0.bg = bg;
+    n0.ba = ba;
     n0.P_post = PackFull(P);
     if (o.smooth) nodes.push_back(n0);
     out.back().cov = pos::Pack(P.block<9, 9>(0, 0));
@@ -329,6 +431,13 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   int consecutive_rejects = 0;
   const double Rg = 6.371e6;
   Increment prev_inc;
+  // T̂⁻¹ of both triads, recomputed after each correction.
+  Eigen::Matrix3d Tg_inv = Eigen::Matrix3d::Identity(), Ta_inv = Eigen::Matrix3d::Identity();
+  auto update_T_inv = [&] {
+    Tg_inv = (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sg.asDiagonal()) + Mg).inverse();
+    Ta_inv = (Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sa.asDiagonal()) + Ma).inverse();
+  };
+  update_T_inv();
   for (size_t k = k0 + 1; k < S.size(); ++k) {
     const io::ImuSample& smp = S[k];
     double dt = smp.dt_s > 0 ? smp.dt_s : static_cast<double>(smp.t - S[k - 1].t) * 1e-9;
@@ -357,12 +466,8 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     Increment inc;
     inc.dt_s = dt;
     if (misalign) {
-      const Eigen::Matrix3d Tg =
-          Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sg.asDiagonal()) + Mg;
-      const Eigen::Matrix3d Ta =
-          Eigen::Matrix3d::Identity() + Eigen::Matrix3d(sa.asDiagonal()) + Ma;
-      inc.dtheta_b_rad = Tg.inverse() * (smp.dtheta_b_rad - bg * dt);
-      inc.dv_b_mps = Ta.inverse() * (smp.dv_b_mps - ba * dt);
+      inc.dtheta_b_rad = Tg_inv * (smp.dtheta_b_rad - bg * dt);
+      inc.dv_b_mps = Ta_inv * (smp.dv_b_mps - ba * dt);
     } else {
       inc.dtheta_b_rad = (smp.dtheta_b_rad - bg * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sg);
       inc.dv_b_mps = (smp.dv_b_mps - ba * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sa);
@@ -384,7 +489,9 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       const Eigen::Vector3d w_ie = EarthRateN(s.lat_rad);
       const Eigen::Vector3d w_en = TransportRateN(s.lat_rad, s.h_m, s.v_n_mps);
       const EarthRadii er = Radii(s.lat_rad);
-      Mat F = Mat::Zero();
+      // F: its navigation rows (9 × n) and the diagonal of the others.
+      Eigen::Matrix<double, kNav, kN> F = Eigen::Matrix<double, kNav, kN>::Zero();
+      Eigen::Matrix<double, kN - kNav, 1> Fd = Eigen::Matrix<double, kN - kNav, 1>::Zero();
       F.block<3, 3>(kP, kV) = I3;
       F(kV + 2, kP + 2) = 2 * 9.8 / Rg;
       F.block<3, 3>(kV, kA) = -rot::Skew(f_n);
@@ -392,7 +499,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       F.block<3, 3>(kV, kBa) = -R;
       F.block<3, 3>(kV, kSa) = -R * f_b.asDiagonal();
       if (misalign) {
-        F.block<3, 6>(kV, kMa) = -R * OffDiagJacobian(f_b);
+        F.block<3, 3>(kV, kMa) = -R * SymOffDiagJacobian(f_b);
         F.block<3, 6>(kA, kMg) = -R * OffDiagJacobian(w_b);
       }
       Eigen::Matrix3d Jv = Eigen::Matrix3d::Zero();
@@ -403,15 +510,14 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       F.block<3, 3>(kA, kA) = -rot::Skew(w_ie + w_en);
       F.block<3, 3>(kA, kBg) = -R;
       F.block<3, 3>(kA, kSg) = -R * w_b.asDiagonal();
-      F.block<3, 3>(kBg, kBg) = -I3 / o.noise.gyro_bias_tau_s;
-      F.block<3, 3>(kBa, kBa) = -I3 / o.noise.accel_bias_tau_s;
-      if (gnss_gm) F.block<3, 3>(kG, kG) = -I3 / o.gnss_correlation_s;
+      Fd.segment<3>(kBg - kNav).setConstant(-1 / o.noise.gyro_bias_tau_s);
+      Fd.segment<3>(kBa - kNav).setConstant(-1 / o.noise.accel_bias_tau_s);
+      if (gnss_gm) Fd.segment<3>(kG - kNav).setConstant(-1 / o.gnss_correlation_s);
       if (!o.estimate_scale_factors) {
         F.block<3, 3>(kV, kSa).setZero();
         F.block<3, 3>(kA, kSg).setZero();
       }
-      const Mat FT = F * acc_T;
-      const Mat Phi = Mat::Identity() + FT + 0.5 * FT * FT;
+      const Phi9 Phi = MakePhi(F * acc_T, Fd * acc_T);
       Vec qd = Vec::Zero();
       qd.segment<3>(kV).setConstant(q_a);
       qd.segment<3>(kA).setConstant(q_g);
@@ -419,11 +525,11 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       qd.segment<3>(kBa).setConstant(q_ba);
       qd.segment<3>(kG).setConstant(q_gn);
       // Q ≈ Qc·T (the spans are ≤ 0.1 s: the Φ·Qc·Φᵀ terms are second order).
-      P = Phi * P * Phi.transpose();
+      P = Propagate(Phi, P);
       P.diagonal() += qd * acc_T;
       P = 0.5 * (P + P.transpose());
       Node node;
-      node.Phi = Phi.cast<float>();
+      node.Phi = Phi.Cast<float>();
       node.qT = qd * acc_T;
       const Eigen::Matrix<double, 9, 9> prior9 = P.block<9, 9>(0, 0);
       acc_dth.setZero();
@@ -474,6 +580,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
         P -= K * Sm * K.transpose();
         P = 0.5 * (P + P.transpose());
         Correct(dx, &ns, &bg, &ba, &sg, &sa, &lever, &gnss_bias, &Mg, &Ma);
+        update_T_inv();
         node.dx += dx;
         ++st.gnss_used;
         t_last_fix = fx.t;
@@ -484,9 +591,12 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       node.out_index = out.size() - 1;
       {
         const double t0 = out[prev_out_index].t.seconds(), t1 = out[node.out_index].t.seconds();
+        // Linear in the packed form (the same as packing the interpolated matrix).
+        const pos::PackedCov9 pa = pos::Pack(prev_post9), pb = pos::Pack(prior9);
         for (size_t i = prev_out_index + 1; i < node.out_index; ++i) {
-          const double u = t1 > t0 ? (out[i].t.seconds() - t0) / (t1 - t0) : 0;
-          out[i].cov = pos::Pack((1 - u) * prev_post9 + u * prior9);
+          const float u =
+              t1 > t0 ? static_cast<float>((out[i].t.seconds() - t0) / (t1 - t0)) : 0.0f;
+          for (size_t c = 0; c < pa.size(); ++c) out[i].cov[c] = pa[c] + u * (pb[c] - pa[c]);
         }
         prev_post9 = P.block<9, 9>(0, 0);
         out[node.out_index].cov = pos::Pack(prev_post9);
@@ -494,8 +604,14 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       }
       if (o.smooth) {
         node.P_post = PackFull(P);
+        node.bg = bg;
+        node.ba = ba;
         nodes.push_back(node);
       }
+      if (o.record_sensor_errors)
+        res.sensor_forward.push_back({mech.state().t, bg, ba,
+                                      P.diagonal().segment<3>(kBg).cwiseSqrt(),
+                                      P.diagonal().segment<3>(kBa).cwiseSqrt()});
     } else if ((k - k0) % static_cast<size_t>(std::max(1, o.output_every)) == 0) {
       out.push_back(ToSample(mech.state()));
     }
@@ -512,24 +628,44 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   st.accel_scale_ppm = sa * 1e6;
   st.r_b_ant_m = lever;
   st.r_b_ant_sigma_m = P.block<3, 3>(kL, kL).diagonal().cwiseSqrt();
+  st.gyro_misalignment = Mg;
+  st.accel_misalignment = Ma;
   res.forward.source = "dgkit ins LC forward (" + imu.source + ")";
 
   if (!o.smooth) return res;
 
   // ---- RTS backward pass over the nodes ----
+  // The smoothed error and covariance of a node are applied to the output samples before it as
+  // soon as they are known, so only the next node's are kept (not one 36 × 36 per node).
+  pos::Trajectory& sm = res.smoothed;
+  if (o.keep_forward) {
+    sm.samples = res.forward.samples;
+  } else {
+    sm.samples.swap(res.forward.samples);
+  }
+  sm.source = "dgkit ins LC + RTS (" + imu.source + ")";
   const size_t J = nodes.size();
-  std::vector<Vec> e(J, Vec::Zero());  // smoothed error after the node's update
-  std::vector<Mat> Ps(J);
-  Ps[J - 1] = UnpackFull(nodes[J - 1].P_post);
+  Vec e_next = Vec::Zero();  // smoothed error after the next node's update
+  Mat Ps_next = UnpackFull(nodes[J - 1].P_post);
+  CorrectSample(e_next.head<9>(), &sm.samples.back());
+  sm.samples.back().cov = pos::Pack(Ps_next.block<9, 9>(0, 0));
+  auto record = [&](size_t j, const Vec& e, const Mat& Ps) {
+    if (o.record_sensor_errors)
+      res.sensor_smoothed.push_back(
+          {sm.samples[nodes[j].out_index].t, nodes[j].bg + e.segment<3>(kBg),
+           nodes[j].ba + e.segment<3>(kBa), Ps.diagonal().segment<3>(kBg).cwiseSqrt(),
+           Ps.diagonal().segment<3>(kBa).cwiseSqrt()});
+  };
+  record(J - 1, e_next, Ps_next);
   const int na = static_cast<int>(active.size());
   Eigen::MatrixXd Pp(na, na), M(na, na);
   for (size_t jj = J - 1; jj-- > 0;) {
     const Mat Ppost = UnpackFull(nodes[jj].P_post);
-    const Mat Phi = nodes[jj + 1].Phi.cast<double>();
-    Mat Pprior = Phi * Ppost * Phi.transpose();
+    const Phi9 Phi = nodes[jj + 1].Phi.Cast<double>();
+    Mat Pprior = Propagate(Phi, Ppost);
     Pprior.diagonal() += nodes[jj + 1].qT;
     // A = Ppost Phi^T Pprior^-1 on the active states.
-    const Mat C = Ppost * Phi.transpose();
+    const Mat C = TimesPhiT(Ppost, Phi);
     for (int a = 0; a < na; ++a)
       for (int b = 0; b < na; ++b) {
         Pp(a, b) = Pprior(active[a], active[b]);
@@ -539,43 +675,29 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     Mat A = Mat::Zero();
     for (int a = 0; a < na; ++a)
       for (int b = 0; b < na; ++b) A(active[a], active[b]) = Asub(a, b);
-    const Vec e_prior_next = e[jj + 1] + nodes[jj + 1].dx;
-    e[jj] = A * e_prior_next;
-    Ps[jj] = Ppost + A * (Ps[jj + 1] - Pprior) * A.transpose();
-    Ps[jj] = 0.5 * (Ps[jj] + Ps[jj].transpose());
-  }
-  pos::Trajectory& sm = res.smoothed;
-  if (o.keep_forward) {
-    sm.samples = res.forward.samples;
-  } else {
-    sm.samples.swap(res.forward.samples);
-  }
-  sm.source = "dgkit ins LC + RTS (" + imu.source + ")";
-  // Corrections between nodes: from the node's smoothed error (after its update) to the next
-  // node's (before its update), linearly in time.
-  for (size_t j = 0; j + 1 < J; ++j) {
-    const size_t i0 = nodes[j].out_index, i1 = nodes[j + 1].out_index;
-    const Eigen::Matrix<double, 9, 1> ea = e[j].head<9>();
-    const Eigen::Matrix<double, 9, 1> eb = (e[j + 1] + nodes[j + 1].dx).head<9>();
+    const Vec e_prior_next = e_next + nodes[jj + 1].dx;
+    const Vec e = A * e_prior_next;
+    Mat Ps = Ppost + A * (Ps_next - Pprior) * A.transpose();
+    Ps = 0.5 * (Ps + Ps.transpose());
+    // The samples from this node up to the next: the correction from this node's smoothed error
+    // (after its update) to the next node's (before its update), linearly in time; the
+    // covariance likewise between the two smoothed covariances.
+    const size_t i0 = nodes[jj].out_index, i1 = nodes[jj + 1].out_index;
+    const Eigen::Matrix<double, 9, 1> ea = e.head<9>(), eb = e_prior_next.head<9>();
+    const pos::PackedCov9 pa = pos::Pack(Ps.block<9, 9>(0, 0));
+    const pos::PackedCov9 pb = pos::Pack(Ps_next.block<9, 9>(0, 0));
     const double t0 = sm.samples[i0].t.seconds(), t1 = sm.samples[i1].t.seconds();
     for (size_t i = i0; i < i1; ++i) {
       const double u = t1 > t0 ? (sm.samples[i].t.seconds() - t0) / (t1 - t0) : 0;
       CorrectSample((1 - u) * ea + u * eb, &sm.samples[i]);
+      const float uf = static_cast<float>(u);
+      for (size_t c = 0; c < pa.size(); ++c) sm.samples[i].cov[c] = pa[c] + uf * (pb[c] - pa[c]);
     }
+    record(jj, e, Ps);
+    e_next = e;
+    Ps_next = Ps;
   }
-  CorrectSample(e[J - 1].head<9>(), &sm.samples.back());
-  // Smoothed covariance, and the node-to-node prior for the span before each node.
-  {
-    for (size_t j = 0; j + 1 < J; ++j) {
-      const size_t i0 = nodes[j].out_index, i1 = nodes[j + 1].out_index;
-      const double t0 = sm.samples[i0].t.seconds(), t1 = sm.samples[i1].t.seconds();
-      for (size_t i = i0; i < i1; ++i) {
-        const double u = t1 > t0 ? (sm.samples[i].t.seconds() - t0) / (t1 - t0) : 0;
-        sm.samples[i].cov = pos::Pack(((1 - u) * Ps[j] + u * Ps[j + 1]).block<9, 9>(0, 0));
-      }
-    }
-    sm.samples.back().cov = pos::Pack(Ps[J - 1].block<9, 9>(0, 0));
-  }
+  std::reverse(res.sensor_smoothed.begin(), res.sensor_smoothed.end());
   return res;
 }
 
