@@ -6,7 +6,9 @@
 //   16 weighted control points) is committed in tests/photo/data/dbat_sxb (DBAT's BSD-style
 //   licence, LICENSE.txt there): always runs.
 // - DGKIT_DBAT_DIR=<a DBAT checkout> adds the other variants of that block (one tie point, smart
-//   points) read from the checkout; without it that test skips and says why.
+//   points) and DBAT's `prague2016/cam` calibration-sheet block (a camera with K1 K2 P1 P2, the
+//   check of the importer's distortion mapping; compared in DBAT's residual space, the corrected
+//   image space) read from the checkout; without it that test skips and says why.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -92,7 +94,7 @@ struct Compared {
 };
 
 Compared RunAndCompare(const std::string& pmexport, const std::string& ctrl,
-                       const std::string& report) {
+                       const std::string& report, bool corrected_space = false) {
   Compared c;
   auto blk = ReadPhotoModelerExport(pmexport);
   EXPECT_TRUE(blk.ok()) << blk.message();
@@ -101,6 +103,7 @@ Compared RunAndCompare(const std::string& pmexport, const std::string& ctrl,
   EXPECT_TRUE(off.ok()) << off.message();
   BundleOptions opt;
   opt.outlier_k = 1e9;  // DBAT rejects nothing; neither may we, to compare the same adjustment
+  opt.residuals_in_corrected_space = corrected_space;
   auto ba = BundleAdjust(blk->camera, blk->marks, blk->points, nullptr, opt);
   EXPECT_TRUE(ba.ok()) << ba.message();
   if (!ba.ok()) return c;
@@ -190,5 +193,13 @@ TEST(PhotoDbat, OtherVariantsFromADbatCheckout) {
     ASSERT_TRUE(std::filesystem::exists(pm)) << pm << " is not in DGKIT_DBAT_DIR";
     ExpectSameAsDbat(RunAndCompare(pm, sxb + "ref/ctrlpts-weighted.txt",
                                    sxb + "dbatexports/" + v + "-dbatreport.txt"));
+  }
+  const std::string cam = std::string(root) + "/data/prague2016/cam/";
+  for (const char* v : {"weighted-with-orient", "weighted-no-orient"}) {
+    SCOPED_TRACE(v);
+    const std::string pm = cam + "pmexports/" + v + "-pmexport.txt";
+    ASSERT_TRUE(std::filesystem::exists(pm)) << pm << " is not in DGKIT_DBAT_DIR";
+    ExpectSameAsDbat(RunAndCompare(pm, cam + "ref/ctrlpts-weighted.txt",
+                                   cam + "dbatexports/" + v + "-dbatreport.txt", true));
   }
 }

@@ -125,6 +125,8 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       p.xyz = {p.input.xyz_m.x(), p.input.xyz_m.y(), p.input.xyz_m.z()};
     }
   }
+  if (opt.residuals_in_corrected_space && !opt.self_calibrate.empty())
+    return Status::Error("residuals in the corrected image space need a fixed camera");
   int n_gcp = 0;
   std::vector<Eigen::Vector3d> gcp_xyz;
   for (size_t j = 0; j < pts.size(); ++j)
@@ -264,9 +266,9 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       for (size_t k = 0; k < obs.size(); ++k) {
         const Obs& o = obs[k];
         if (!oriented[o.image] || !point_used[o.point] || !pts[o.point].known) continue;
-        pr.AddResidualBlock(detail::FixedCameraImageCost::Create(cam0.data(), o.mm.x(), o.mm.y(),
-                                                                 o.sigma_px * camera.pixel_x_mm,
-                                                                 o.sigma_px * camera.pixel_y_mm),
+        pr.AddResidualBlock(detail::FixedCameraImageCost::Create(
+                                cam0.data(), o.mm.x(), o.mm.y(), o.sigma_px * camera.pixel_x_mm,
+                                o.sigma_px * camera.pixel_y_mm, opt.residuals_in_corrected_space),
                             new ceres::HuberLoss(opt.huber_k), eop[o.image].data(),
                             pts[o.point].xyz.data());
       }
@@ -392,9 +394,9 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
       ceres::LossFunction* loss = robust ? new ceres::HuberLoss(opt.huber_k) : nullptr;
       if (free_cam.empty()) {
         obs_block[k] = problem->AddResidualBlock(
-            detail::FixedCameraImageCost::Create(cam.data(), o.mm.x(), o.mm.y(),
-                                                 o.sigma_px * camera.pixel_x_mm,
-                                                 o.sigma_px * camera.pixel_y_mm),
+            detail::FixedCameraImageCost::Create(
+                cam.data(), o.mm.x(), o.mm.y(), o.sigma_px * camera.pixel_x_mm,
+                o.sigma_px * camera.pixel_y_mm, opt.residuals_in_corrected_space),
             loss, eop[o.image].data(), pts[o.point].xyz.data());
       } else {
         obs_block[k] = problem->AddResidualBlock(

@@ -45,8 +45,10 @@ struct FixedCameraImageCost {
     r[1] = T(A[2]) * fx + T(A[3]) * fy;
     return true;
   }
+  // corrected_space: the residual left in the corrected image space (not mapped through J⁻¹),
+  // u − x_ideal divided by σ — the space DBAT minimises in.
   static FixedCameraImageCost Make(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
-                                   double sigma_y_mm) {
+                                   double sigma_y_mm, bool corrected_space = false) {
     FixedCameraImageCost f;
     const double xb = x_mm - cam[1], yb = y_mm - cam[2];
     double d[2], J[4];
@@ -59,12 +61,17 @@ struct FixedCameraImageCost {
     f.A[2] = -J[2] / det / sigma_y_mm;
     f.A[3] = J[0] / det / sigma_y_mm;
     f.c_mm = cam[0];
+    if (corrected_space) {
+      f.A[0] = 1.0 / sigma_x_mm;
+      f.A[1] = f.A[2] = 0.0;
+      f.A[3] = 1.0 / sigma_y_mm;
+    }
     return f;
   }
   static ceres::CostFunction* Create(const double* cam, double x_mm, double y_mm, double sigma_x_mm,
-                                     double sigma_y_mm) {
+                                     double sigma_y_mm, bool corrected_space = false) {
     return new ceres::AutoDiffCostFunction<FixedCameraImageCost, 2, 6, 3>(
-        new FixedCameraImageCost(Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm)));
+        new FixedCameraImageCost(Make(cam, x_mm, y_mm, sigma_x_mm, sigma_y_mm, corrected_space)));
   }
 };
 

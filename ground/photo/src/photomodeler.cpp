@@ -153,7 +153,7 @@ Result<PhotoModelerBlock> ReadPhotoModelerExport(const std::string& path) {
     cam.k2 = cam0[6];
     cam.k3 = cam0[7];
     cam.p1 = cam0[8];
-    cam.p2 = -cam0[9];
+    cam.p2 = cam0[9];
   }
 
   // ---- Control points, then object points: "id x y z sx sy sz" until a blank line. ----

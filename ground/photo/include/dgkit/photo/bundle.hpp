@@ -42,6 +42,11 @@ struct BundleOptions {
   double high_correlation = 0.9;
   int num_threads = 2;
   LinearSolver linear_solver = LinearSolver::kAuto;
+  // Image residuals in the corrected image space (xb + d(xb) − x_ideal, not mapped back to the
+  // measured space): DBAT's definition, for comparisons with DBAT on cameras with distortion
+  // (σ0 differs by the RMS of the correction's Jacobian). Fixed camera only; the reported
+  // residuals and the outlier flags stay in the measured space.
+  bool residuals_in_corrected_space = false;
 };
 
 struct EopResult {

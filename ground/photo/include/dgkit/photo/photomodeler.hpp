@@ -9,8 +9,9 @@
 // - principal point (xp, yp) in mm from the top-left corner, y down; dgkit's pp_mm is from the
 //   image centre with y up: (xp − xs/2, ys/2 − yp), xs × ys the format size in mm;
 // - pixel size = format size / image size (line 2 of the export holds the image size in pixels);
-// - K1 K2 K3 P1 P2 are a correction added to the measured coordinates (Australis form) in the
-//   y-down image frame: dgkit's K1–K3 and P1 are the same numbers, P2 changes sign (y flips);
+// - K1 K2 K3 P1 P2 are a correction added to the measured coordinates (Australis form), the same
+//   numbers as dgkit's (P2 keeps its sign although the image y flips — checked: DBAT's σ0 on its
+//   `prague2016/cam` block is reproduced to 6 digits with these signs and only with them);
 //   B1 = B2 = 0 (PhotoModeler has no affinity terms);
 // - camera stations: X Y Z, then κ φ ω in degrees; the rotation is dgkit's ω φ κ
 //   (R_c_m = Rx(ω)·Ry(φ)·Rz(κ)) — DBAT's pm_eulerrotmat with sequence 'xyz';
