@@ -18,6 +18,6 @@ endif()
 if(TARGET dgkit AND TARGET dgsim AND TARGET dglogd)
   # Issue 13 must-show 1: dgsim calibration flight through the whole chain (tools/calib_chain.sh).
   dgkit_add_test(NAME calib_calibrate_chain_test SOURCES calib/calibrate_chain_test.cpp
-                 LIBS nlohmann_json::nlohmann_json LABELS integration slow TIMEOUT 600)
+                 LIBS dgkit::common Eigen3::Eigen nlohmann_json::nlohmann_json LABELS integration slow TIMEOUT 600)
   add_dependencies(calib_calibrate_chain_test dgkit dgsim dglogd)
 endif()

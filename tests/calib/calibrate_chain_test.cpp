@@ -3,8 +3,10 @@
 // preset with the GNSS kept through the turns) → dglogd --replay → dgkit rinex, gnss kinematic,
 // pos, ba (its tie points), events → image events (the n-th trigger edge is the n-th image of
 // truth/exposures.csv: today's dgsim has no misfires) → dgkit calibrate. Compared with dgsim's
-// truth (truth/mounting.toml). 24 s wall, 21.7 s CPU (docs/performance.md, "Calibration").
+// truth (truth/mounting.toml, expressed in the accelerometer triad frame the POS is in). 24 s
+// wall, 21.7 s CPU (docs/performance.md, "Calibration").
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "dgsim_triad_frame.hpp"
 
 namespace {
 
@@ -43,19 +46,40 @@ TEST(CalibrateChain, CalibrationFlightRecoversTheMounting) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(Text(out + "/calibrate.json"));
   const std::string truth = Text(out + "/sim/truth/mounting.toml");
-  const auto lever = Array(truth, "camera_lever_arm_b_m");
-  const auto bore = Array(truth, "boresight_deg");
+  const auto lever_b = Array(truth, "camera_lever_arm_b_m");
+  const auto bore_b = Array(truth, "boresight_deg");
   const double dt = 0.1;
-  ASSERT_EQ(lever.size(), 3u);
-  ASSERT_EQ(bore.size(), 3u);
+  ASSERT_EQ(lever_b.size(), 3u);
+  ASSERT_EQ(bore_b.size(), 3u);
+  // The POS is in the accelerometer triad's frame (tests/dgsim_triad_frame.hpp), so the
+  // calibration finds the mounting against it: the truth is expressed there (the rotation common
+  // to both triads is unobservable from the flight and belongs to the boresight).
+  const auto in_s = dgkit::test_truth::MountingInTriadFrame(
+      Eigen::Vector3d(lever_b[0], lever_b[1], lever_b[2]),
+      {dgkit::rot::DegToRad(bore_b[0]), dgkit::rot::DegToRad(bore_b[1]),
+       dgkit::rot::DegToRad(bore_b[2])},
+      dgkit::test_truth::TruthMatrix3(out + "/sim/truth/mounting.toml", "R_mount"),
+      dgkit::test_truth::AccelTriadRotation(out + "/sim"));
+  ASSERT_TRUE(in_s.r_s_cam_m.allFinite());
+  const std::vector<double> lever = {in_s.r_s_cam_m.x(), in_s.r_s_cam_m.y(), in_s.r_s_cam_m.z()};
+  const std::vector<double> bore = {dgkit::rot::RadToDeg(in_s.boresight.omega_rad),
+                                    dgkit::rot::RadToDeg(in_s.boresight.phi_rad),
+                                    dgkit::rot::RadToDeg(in_s.boresight.kappa_rad)};
+  std::printf(
+      "truth boresight in b %.4f %.4f %.4f deg, in the triad frame %.4f %.4f %.4f deg; "
+      "rigorous %.4f %.4f %.4f deg\n",
+      bore_b[0], bore_b[1], bore_b[2], bore[0], bore[1], bore[2],
+      j["methods"]["rigorous"]["boresight_deg"][0].get<double>(),
+      j["methods"]["rigorous"]["boresight_deg"][1].get<double>(),
+      j["methods"]["rigorous"]["boresight_deg"][2].get<double>());
   EXPECT_EQ(j["images"]["used"], 108);
   const auto& rig = j["methods"]["rigorous"];
   // Δt within 1 ms, the lever arm within 3 cm.
   EXPECT_NEAR(rig["dt_s"].get<double>(), dt, 1e-3);
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(rig["lever_arm_b_m"][k].get<double>(), lever[k], 0.03) << k;
-  // Honest σ: every parameter's error within 3.5 σ. (The boresight is not within the issue's
-  // 0.01°: ω carries the POS's pitch error, ~0.05° with σ 0.03° — docs/accuracy.md.)
+  // Honest σ: every parameter's error within 3.5 σ. (ω is not within the 0.01°: it
+  // carries the POS's residual tilt from the accelerometer bias, docs/ins.md.)
   for (int k = 0; k < 3; ++k) {
     const double e_l = rig["lever_arm_b_m"][k].get<double>() - lever[k];
     EXPECT_LT(std::abs(e_l) / rig["sd_lever_arm_b_m"][k].get<double>(), 3.5) << k;

@@ -3,8 +3,9 @@
 // image events (the n-th trigger edge ↔ the n-th image of truth/exposures.csv, until the images ↔
 // events matcher lands) → dgkit georef → dgkit verify, with the floor = the check points
 // intersected with the true EOPs. The calibration is a TEST FIXTURE written from
-// truth/mounting.toml (until `dgkit calibrate` lands; the lead wires calibrate → georef): the true
-// lever arm, boresight and Δt with the σ of a good calibration (1 cm, 0.005°, 1 ms).
+// truth/mounting.toml, expressed in the accelerometer triad frame the POS is in: the true lever
+// arm, boresight and Δt with the σ of a good calibration (1 cm, 0.005°, 1 ms). The chain with a
+// calibration flight's own `dgkit calibrate` is tools/demo.sh.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -22,6 +23,7 @@
 #include "dgkit/calib/image_events.hpp"
 #include "dgkit/common/csv.hpp"
 #include "dgkit/photo/files.hpp"
+#include "dgsim_triad_frame.hpp"
 
 namespace dgkit {
 namespace {
@@ -110,9 +112,17 @@ TEST(DgChain, UavAdis300MissionCheckPointsThroughTheWholeChain) {
   ASSERT_EQ(delay.size(), 1u);
   calib::SystemCalibration cal;
   cal.method = "nominal";
-  cal.flight = "test fixture: truth/mounting.toml of the mission";
-  cal.r_b_cam_m = Eigen::Vector3d(lever[0], lever[1], lever[2]);
-  cal.boresight = {rot::DegToRad(bore[0]), rot::DegToRad(bore[1]), rot::DegToRad(bore[2])};
+  cal.flight = "test fixture: truth/mounting.toml of the mission, in the accelerometer triad frame";
+  // In the frame the POS is in, the accelerometer triad's (tests/dgsim_triad_frame.hpp): what a
+  // calibration flight of the same IMU unit finds.
+  const auto in_s = test_truth::MountingInTriadFrame(
+      Eigen::Vector3d(lever[0], lever[1], lever[2]),
+      {rot::DegToRad(bore[0]), rot::DegToRad(bore[1]), rot::DegToRad(bore[2])},
+      test_truth::TruthMatrix3(sim + "/truth/mounting.toml", "R_mount"),
+      test_truth::AccelTriadRotation(sim));
+  ASSERT_TRUE(in_s.r_s_cam_m.allFinite());
+  cal.r_b_cam_m = in_s.r_s_cam_m;
+  cal.boresight = in_s.boresight;
   cal.dt_s = delay[0];
   cal.dt_estimated = true;
   for (int k = 0; k < 3; ++k) {
@@ -173,12 +183,12 @@ TEST(DgChain, UavAdis300MissionCheckPointsThroughTheWholeChain) {
   // The floor is the image noise alone: centimetres.
   EXPECT_LT(f2, 0.05);
   EXPECT_LT(f3, 0.10);
-  // Issue 13's bar (2D <= 0.2 m, 3D <= 0.4 m, <= 2x the floor) is NOT met today: the POS attitude
-  // (a common pitch/roll error of 0.03-0.06 deg per flight, twice its sigma) dominates
-  // (docs/accuracy.md, "Direct georeferencing"; the issue stays open for it). What this test
-  // asserts instead: the DG errors are what the propagated covariance says they should be (the
-  // error budget's total, within a factor 2), and a regression guard at the figures measured on
-  // this seed (0.33 m 2D, 0.45 m 3D) with room for the filter's run-to-run changes.
+  // Issue 13's bar is 2D <= 0.2 m, 3D <= 0.4 m and <= 2x the floor. With the calibration in the
+  // frame the POS is in (the accelerometer triad's), this seed measured 0.188 / 0.304 m: the first
+  // two hold, the third does not (the floor is 0.026 / 0.063 m; the POS tilt from the
+  // accelerometer-bias residual dominates, docs/ins.md). Asserted: the DG errors are what the
+  // propagated covariance says (the budget's total, within a factor 2), and a regression guard
+  // 15 % above the measured figures.
   double budget_2d = 0, budget_3d = 0;
   for (const auto& b : v["budget"]) {
     if (b["term"] == "total") {
@@ -190,8 +200,8 @@ TEST(DgChain, UavAdis300MissionCheckPointsThroughTheWholeChain) {
   EXPECT_LE(r2, 2.0 * budget_2d) << "2D RMS not explained by the error budget " << budget_2d;
   EXPECT_LE(r3, 2.0 * budget_3d) << "3D RMS not explained by the error budget " << budget_3d;
   EXPECT_GE(r2, 0.25 * budget_2d) << "the budget is far too pessimistic";
-  EXPECT_LE(r2, 0.5) << "2D RMS";
-  EXPECT_LE(r3, 0.8) << "3D RMS";
+  EXPECT_LE(r2, 0.22) << "2D RMS";
+  EXPECT_LE(r3, 0.35) << "3D RMS";
   std::printf(
       "issue 13 bar: 2D %.3f m (bar 0.2, 2x floor %.3f), 3D %.3f m (bar 0.4, 2x floor %.3f)\n", r2,
       2 * f2, r3, 2 * f3);

@@ -19,6 +19,7 @@
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/ins/imu_text.hpp"
 #include "dgkit/pos/trajectory.hpp"
+#include "dgsim_triad_frame.hpp"
 
 namespace dgkit::ins::test {
 
@@ -54,32 +55,14 @@ inline double TomlNumber(const std::string& path, const std::string& key) {
   return NAN;
 }
 
-// "key = [[a, b, c], [d, e, f], [g, h, i]]" (dgsim's truth/imu.toml T matrices), row-major.
+// dgsim's truth matrices and the triad frame (tests/dgsim_triad_frame.hpp), one place for all
+// tests.
 inline Eigen::Matrix3d TomlMatrix3(const std::string& path, const std::string& key) {
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind(key + " = ", 0) != 0) continue;
-    for (char& c : line)
-      if (c == '[' || c == ']' || c == ',') c = ' ';
-    std::istringstream ss(line.substr(key.size() + 3));
-    Eigen::Matrix3d m;
-    for (int i = 0; i < 9; ++i) ss >> m(i / 3, i % 3);
-    if (!ss.fail()) return m;
-  }
-  ADD_FAILURE() << path << ": no 3 x 3 key " << key;
-  return Eigen::Matrix3d::Constant(NAN);
+  const Eigen::Matrix3d m = test_truth::TruthMatrix3(path, key);
+  if (!m.allFinite()) ADD_FAILURE() << path << ": no 3 x 3 key " << key;
+  return m;
 }
-
-// The rotation part of a triad's T = I + diag(scale) + M: the antisymmetric part of M as the
-// rotation R_s_b from b to the triad's own (rotated) frame, measured ≈ R_s_b·true.
-inline Eigen::Matrix3d TriadRotation(const Eigen::Matrix3d& T) {
-  const Eigen::Matrix3d A = 0.5 * (T - T.transpose());  // [v×] with v = (A21, A02, A10)
-  const Eigen::Vector3d v(A(2, 1), A(0, 2), A(1, 0));
-  // measured = (I + [v×]) true = R_s_b true with R_s_b = exp([v×]) (first order).
-  return v.norm() > 0 ? Eigen::AngleAxisd(v.norm(), v.normalized()).toRotationMatrix()
-                      : Eigen::Matrix3d::Identity();
-}
+using test_truth::TriadRotation;
 
 // The truth expressed for a triad frame s = R_s_b·b: R_n_s = R_n_b·R_s_bᵀ.
 inline pos::Trajectory InTriadFrame(const pos::Trajectory& truth, const Eigen::Matrix3d& R_s_b) {
