@@ -53,6 +53,7 @@ struct GnssArgs {
   int min_amb = 4;
   std::string par = "drop";
   double par_success = 0.999;
+  double min_success = -1;  // < 0: RtkOptions' default
   double par_ratio = 0;
   double humidity = 0.7;
   double base_smoothing_s = 100.0;
@@ -196,6 +197,7 @@ int RunGnss(const GnssArgs& a) {
     ro.par_method = a.par == "zsr" ? gnss::PartialFixMethod::kDecorrelatedSuccessRate
                                    : gnss::PartialFixMethod::kDropLeastPrecise;
     ro.par_success_rate = a.par_success;
+    if (a.min_success >= 0) ro.min_fix_success_rate = a.min_success;
     ro.partial_min_ratio = a.par_ratio;
     ro.tropo_rel_humidity = a.humidity;
     ro.base_code_smoothing_s = a.base_smoothing_s;
@@ -261,6 +263,7 @@ int RunGnss(const GnssArgs& a) {
       j["options"]["min_amb"] = ro.min_fix_ambiguities;
       j["options"]["par"] = a.par;
       j["options"]["par_success"] = a.par_success;
+      j["options"]["min_success"] = ro.min_fix_success_rate;
       j["options"]["par_ratio"] = a.par_ratio;
       j["options"]["humidity"] = a.humidity;
       j["options"]["base_smoothing_s"] = a.base_smoothing_s;
@@ -347,6 +350,10 @@ void AddGnssCommand(CLI::App& app, int* exit_code) {
                   "partial fixing: drop (least precise ambiguity first) or zsr (decorrelated "
                   "subset by bootstrapped success rate)")
       ->check(CLI::IsMember({"drop", "zsr"}));
+  cmd->add_option("--min-success", a->min_success,
+                  "minimum bootstrapped success rate of a partial fix (default 0.999; 0: ratio "
+                  "test only)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--par-success", a->par_success, "zsr: minimum success rate (default 0.999)")
       ->check(CLI::Range(0.5, 1.0));
   cmd->add_option("--base-smoothing", a->base_smoothing_s,

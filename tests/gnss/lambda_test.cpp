@@ -238,5 +238,53 @@ TEST(GnssLambda, DecorrelatedPartialFixingBySuccessRate) {
   }
 }
 
+TEST(GnssLambda, BootstrapSuccessRateOfADiagonalCovariance) {
+  // Diagonal: no decorrelation, P = prod (2 Phi(1 / (2 sigma_i)) - 1).
+  Eigen::Vector3d d(0.01, 0.04, 0.25);
+  auto p = BootstrapSuccessRate(d.asDiagonal().toDenseMatrix());
+  ASSERT_TRUE(p.ok());
+  double expect = 1;
+  for (int i = 0; i < 3; ++i) expect *= std::erf(1 / (2 * std::sqrt(2 * d[i])));
+  EXPECT_NEAR(*p, expect, 1e-12);
+  EXPECT_GT(*p, 0.5);
+  // Correlated: the decorrelation is what counts (the difference of a pair is precise).
+  Eigen::Matrix2d q;
+  q << 2.0, 1.999, 1.999, 2.0;
+  auto pc = BootstrapSuccessRate(q);
+  ASSERT_TRUE(pc.ok());
+  EXPECT_GT(*pc, std::erf(1 / (2 * std::sqrt(2 * 2.0))) * std::erf(1 / (2 * std::sqrt(2 * 2.0))));
+  EXPECT_FALSE(BootstrapSuccessRate(-Eigen::Matrix2d::Identity()).ok());
+}
+
+TEST(GnssLambda, PartialFixOfPoorFloatsNeedsTheSuccessRate) {
+  // Five floats of sigma 1 cycle near integers and one hopeless (3.5, sigma 10): the full set
+  // fails the ratio test, dropping the hopeless one passes it (the five sit near integers by
+  // chance, as fresh floats after a restart can), but their success rate is 0.38^5 = 0.008.
+  Eigen::MatrixXd q = Eigen::MatrixXd::Identity(6, 6);
+  q(5, 5) = 100;
+  Eigen::VectorXd a(6);
+  a << 0.05, 2.02, -0.03, 5.01, 0.04, 3.5;
+  PartialFixOptions o;
+  o.min_ambiguities = 4;
+  o.min_partial_ambiguities = 5;
+  auto ratio_only = PartialFix(a, q, o);
+  ASSERT_TRUE(ratio_only.ok());
+  EXPECT_TRUE(ratio_only->fixed);
+  EXPECT_EQ(ratio_only->dropped, 1);
+  EXPECT_NEAR(ratio_only->success_rate, std::pow(std::erf(1 / (2 * std::sqrt(2.0))), 5), 1e-9);
+  o.min_fixed_success_rate = 0.999;
+  auto gated = PartialFix(a, q, o);
+  ASSERT_TRUE(gated.ok());
+  EXPECT_FALSE(gated->fixed);
+  // Precise floats (sigma 0.05 cycles): the same subset passes both.
+  Eigen::MatrixXd qp = q * 0.0025;
+  qp(5, 5) = 100;
+  auto precise = PartialFix(a, qp, o);
+  ASSERT_TRUE(precise.ok());
+  EXPECT_TRUE(precise->fixed);
+  EXPECT_EQ(precise->indices, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_GT(precise->success_rate, 0.999);
+}
+
 }  // namespace
 }  // namespace dgkit::gnss

@@ -204,6 +204,15 @@ Result<IlsResult> LambdaSearch(const Eigen::VectorXd& a, const Eigen::MatrixXd& 
   return out;
 }
 
+Result<double> BootstrapSuccessRate(const Eigen::MatrixXd& q) {
+  auto red = LambdaReduce(q);
+  if (!red.ok()) return red.status();
+  double ps = 1.0;
+  for (int i = 0; i < red->d.size(); ++i)
+    ps *= std::erf(1.0 / (2.0 * std::sqrt(2.0 * red->d[i])));  // 2 Phi(1 / (2 sqrt(D))) - 1
+  return ps;
+}
+
 namespace {
 
 Result<PartialFixResult> PartialFixDecorrelated(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,
@@ -233,8 +242,11 @@ Result<PartialFixResult> PartialFixDecorrelated(const Eigen::VectorXd& a, const 
     const double ratio = std::min(ils->ratio(), options.max_ratio_cap);
     if (first) out.ratio = ratio;
     first = false;
-    if (ratio >= options.min_ratio) {
+    double sr = 1.0;
+    for (int i = s0; i < n; ++i) sr *= std::erf(1.0 / (2.0 * std::sqrt(2.0 * red->d[i])));
+    if (ratio >= options.min_ratio && sr >= options.min_fixed_success_rate) {
       out.fixed = true;
+      out.success_rate = sr;
       out.f = zt.bottomRows(k);
       out.values = ils->candidates.col(0);
       out.ratio = ratio;
@@ -253,9 +265,12 @@ Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::Matri
     auto full = LambdaSearch(a, q, 2);
     if (!full.ok()) return full.status();
     const double ratio = std::min(full->ratio(), options.max_ratio_cap);
+    auto sr = BootstrapSuccessRate(q);
+    if (!sr.ok()) return sr.status();
     if (ratio >= options.min_ratio && a.size() >= options.min_ambiguities) {
       PartialFixResult out;
       out.fixed = true;
+      out.success_rate = *sr;
       out.f = Eigen::MatrixXd::Identity(a.size(), a.size());
       out.values = full->candidates.col(0);
       out.ratio = ratio;
@@ -292,10 +307,17 @@ Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::Matri
     const double ratio = std::min(ils->ratio(), options.max_ratio_cap);
     const double need =
         first ? options.min_ratio : std::max(options.min_ratio, options.partial_min_ratio);
-    if (first) out.ratio = ratio;
+    auto sr_or = BootstrapSuccessRate(qs);
+    if (!sr_or.ok()) return sr_or.status();
+    const double sr = *sr_or;
+    if (first) {
+      out.ratio = ratio;
+      out.success_rate = sr;
+    }
     first = false;
-    if (ratio >= need) {
+    if (ratio >= need && (k == n || sr >= options.min_fixed_success_rate)) {
       out.fixed = true;
+      out.success_rate = sr;
       out.indices = sub;
       out.values = ils->candidates.col(0);
       out.f = Eigen::MatrixXd::Zero(k, n);

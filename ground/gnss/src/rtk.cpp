@@ -110,6 +110,20 @@ class RtkEngine {
 
   std::optional<PvtSolution> Process(const ObsEpoch& rov, const ObsEpoch* base, size_t base_idx);
   void set_interval(double s) { interval_s_ = s; }
+  // A loss-of-lock flag restarts the satellite's ambiguity whether or not its epoch gets a
+  // solution: in a turn with fewer than 4 satellites the single point solution fails, and a
+  // satellite that slipped or re-acquired there carries no flag afterwards.
+  void NoteSlips(const ObsEpoch& e) {
+    for (const SatObs& so : e.sats) {
+      if (so.sat.sys != System::kGps || !so.sat.valid()) continue;
+      const SignalObs* s = so.FirstWithPr('1');
+      if (!s || !(s->lli & kLliSlip)) continue;
+      if (tracks_[so.sat.prn].active) {
+        ResetAmb(so.sat.prn);
+        if (st_) ++st_->slips_lli;
+      }
+    }
+  }
 
  private:
   double PhaseVar(double el) const {
@@ -167,6 +181,7 @@ class RtkEngine {
 
 std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoch* base,
                                               size_t base_idx) {
+  NoteSlips(rov);
   const Eigen::Vector3d* prior = prior_ ? &*prior_ : nullptr;
   auto spp = SolveSinglePoint(rov, nav_, o_.spp, prior);
   if (!spp.ok()) return std::nullopt;
@@ -430,6 +445,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   pf.min_partial_ambiguities = o_.min_partial_ambiguities;
   pf.method = o_.par_method;
   pf.partial_min_ratio = o_.partial_min_ratio;
+  pf.min_fixed_success_rate = o_.min_fix_success_rate;
   pf.min_success_rate = o_.par_success_rate;
   if (na < o_.min_fix_ambiguities) return sol;
   auto fix = PartialFix(a, qa, pf);
@@ -519,6 +535,7 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   }
   const ObsData& base_used = smoothed_base ? *smoothed_base : base;
   RtkEngine engine(nav, base_r_e_m, options, st);
+  size_t last_base = SIZE_MAX;  // the last base epoch whose loss-of-lock flags were applied
   if (const double interval_s = MedianEpochInterval_s(rover); interval_s > 0)
     engine.set_interval(interval_s);
   std::vector<PvtSolution> out;
@@ -531,6 +548,13 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
     ++st->epochs;
     auto bi = NearestBaseEpoch(base_used.epochs, e.t, options.base_time_tolerance_s);
     if (!bi) ++st->no_base;
+    // Base epochs between the ones used (a rover gap, a base faster than the rover): their
+    // loss-of-lock flags count as well.
+    if (bi && (last_base == SIZE_MAX || *bi > last_base)) {
+      for (size_t k = last_base == SIZE_MAX ? *bi : last_base + 1; k <= *bi; ++k)
+        engine.NoteSlips(base_used.epochs[k]);
+      last_base = *bi;
+    }
     auto sol = engine.Process(e, bi ? &base_used.epochs[*bi] : nullptr, bi ? *bi : SIZE_MAX);
     if (!sol) continue;
     ++st->solutions;

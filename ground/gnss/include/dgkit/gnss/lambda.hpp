@@ -61,6 +61,12 @@ struct PartialFixOptions {
   // set needs only min_ambiguities.
   int min_partial_ambiguities = 0;
   double max_ratio_cap = 999.9;
+  // Model-driven validation of a partial fix on top of the ratio test (Teunissen 1998; Verhagen
+  // 2005): a subset smaller than the full set is accepted only when the bootstrapped success
+  // rate of its fixed combinations (BootstrapSuccessRate of their covariance) reaches this
+  // (0: off). Trying subsets repeats the ratio test, and with poor floats (σ of cycles after a
+  // restart) one of them passes by chance; the full set keeps the ratio test alone.
+  double min_fixed_success_rate = 0;
 };
 struct PartialFixResult {
   bool fixed = false;
@@ -70,8 +76,13 @@ struct PartialFixResult {
   Eigen::VectorXd values;
   std::vector<int> indices;  // kDropLeastPrecise: the fixed subset, indices into a (ascending)
   double ratio = 0;          // of the subset accepted, or of the full set when none
+  double success_rate = 0;   // bootstrapped, of the subset accepted (or of the full set)
   int dropped = 0;
 };
+// Bootstrapped success rate of integer ambiguities with covariance q: prod_i (2 Phi(1 / (2
+// sqrt(D_i))) - 1) over the conditional variances D_i of the LAMBDA-decorrelated ambiguities
+// (Teunissen 1998, a sharp lower bound of the integer least-squares success rate).
+Result<double> BootstrapSuccessRate(const Eigen::MatrixXd& q);
 // Ratio test with partial fixing: the full set first; while the ratio fails, fix a smaller
 // subset (options.method), as long as at least min_ambiguities remain.
 Result<PartialFixResult> PartialFix(const Eigen::VectorXd& a, const Eigen::MatrixXd& q,

@@ -38,6 +38,12 @@ struct RtkOptions {
   // ambiguities were wrong on dgsim's one-hour flight.
   int min_partial_ambiguities = 5;
   double small_fix_max_sigma_cycles = 0.05;
+  // A partial fix (a subset of the DD ambiguities) also needs the bootstrapped success rate of
+  // the subset to reach this (PartialFixOptions::min_fixed_success_rate; 0: ratio test only).
+  // After a restart (a turn with fewer than 4 satellites) the float ambiguities have σ of 1-5
+  // cycles, and dropping one of them until the ratio passed fixed wrong subsets (1.5-2.7 m,
+  // success rates 0.03-0.2) on dgsim's calibration flight; the full set keeps the ratio test.
+  double min_fix_success_rate = 0.999;
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
   double partial_min_ratio = 0;     // kDropLeastPrecise: ratio a subset must pass (0: min_ratio)
