@@ -49,6 +49,13 @@ if(TARGET dgkit_gnss AND TARGET dgsim)
                  LABELS integration TIMEOUT 120)
   add_dependencies(gnss_rtk_sim_test dgsim)
 endif()
+# RTK after the turns of dgsim's calibration preset through dglogd --replay and dgkit rinex/gnss,
+# rnx2rtkp beside it when installed.
+if(TARGET dgkit AND TARGET dgsim AND TARGET dglogd)
+  dgkit_add_test(NAME gnss_rtk_chain_test SOURCES gnss/rtk_chain_test.cpp LIBS dgkit::gnss
+                 LABELS integration TIMEOUT 120)
+  add_dependencies(gnss_rtk_chain_test dgsim dglogd dgkit)
+endif()
 # Issue 9 part 2: RTKLIB .pos files in every layout rnx2rtkp writes (runs rnx2rtkp if installed).
 if(TARGET dgkit_gnss)
   dgkit_add_test(NAME gnss_pos_layouts_test SOURCES gnss/pos_layouts_test.cpp LIBS dgkit::gnss
