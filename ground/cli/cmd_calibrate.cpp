@@ -25,7 +25,7 @@ struct CalibrateArgs {
   std::string pos, image_events, eops, ba_json, origin, frame, payload, method = "all", out, json,
                                                                         table, flight;
   double jitter_s = -1, hotshoe_latency_s = std::nan(""), pos_correlation_s = 60,
-         att_correlation_s = 3600, eop_correlation_s = 30;
+         att_correlation_s = 3600, eop_correlation_s = 30, required_dt_sigma_s = 1e-3;
   bool no_priors = false;
 };
 
@@ -67,6 +67,8 @@ int RunCalibrate(const CalibrateArgs& a) {
   opt.att_correlation_s = a.att_correlation_s;
   if (!(a.eop_correlation_s >= 0)) return Fail("--eop-correlation-s must be >= 0", kExitUsage);
   opt.eop_correlation_s = a.eop_correlation_s;
+  if (!(a.required_dt_sigma_s > 0)) return Fail("--required-dt-sigma-s must be > 0", kExitUsage);
+  opt.required_dt_sigma_s = a.required_dt_sigma_s;
 
   CalibrationInput in;
   in.flight = a.flight.empty() ? a.pos : a.flight;
@@ -163,6 +165,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "correlation time of the POS attitude errors (body frame; default 3600 s)");
   sub->add_option("--eop-correlation-s", args->eop_correlation_s,
                   "correlation time of the EOP errors between images (default 30 s)");
+  sub->add_option("--required-dt-sigma-s", args->required_dt_sigma_s,
+                  "observability warning when the flight alone gives sigma(dt) above this "
+                  "(default 0.001 s)");
   sub->add_flag("--no-priors", args->no_priors, "do not use the payload's mounting as priors");
   sub->add_option("--flight", args->flight, "name of the flight for the outputs (default: --pos)");
   sub->add_option("-o,--out", args->out, "calibration TOML to write")->required();

@@ -20,4 +20,8 @@ if(TARGET dgkit AND TARGET dgsim AND TARGET dglogd)
   dgkit_add_test(NAME calib_calibrate_chain_test SOURCES calib/calibrate_chain_test.cpp
                  LIBS nlohmann_json::nlohmann_json LABELS integration slow TIMEOUT 600)
   add_dependencies(calib_calibrate_chain_test dgkit dgsim dglogd)
+  # Issue 13 must-show 3 through dgsim: one heading warns, two speeds separate Δt (~40 s).
+  dgkit_add_test(NAME calib_observability_chain_test SOURCES calib/observability_chain_test.cpp
+                 LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+  add_dependencies(calib_observability_chain_test dgkit dgsim dglogd)
 endif()

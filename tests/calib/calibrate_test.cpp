@@ -218,7 +218,10 @@ TEST(Calibrate, ObservabilityWarnsForOneHeadingAtOneSpeed) {
   auto run = calib::Calibrate(Input(syn_one), {});
   ASSERT_TRUE(run.ok()) << run.message();
   EXPECT_TRUE(run->observability.warning);
+  // One speed: the flight alone leaves Δt unbounded (σ far above the required 1 ms).
+  EXPECT_GT(run->observability.sd_dt_data_s, 1.0);
   EXPECT_GT(std::abs(run->observability.corr_dt_along_track), 0.995);
+  EXPECT_GT(run->observability.variance_inflation, 100);
   EXPECT_NE(run->observability.message.find("opposite headings"), std::string::npos);
   EXPECT_NE(run->observability.message.find("two different ground speeds"), std::string::npos);
   ASSERT_FALSE(run->warnings.empty());
@@ -238,6 +241,16 @@ TEST(Calibrate, ObservabilityWarnsForOneHeadingAtOneSpeed) {
   EXPECT_FALSE(good->observability.warning) << good->observability.message;
   // Intercept and slope of r + v·Δt at speeds 30 and 20 m/s: corr = -25/sqrt(650) = -0.981.
   EXPECT_NEAR(good->observability.corr_dt_along_track, -25 / std::sqrt(650.0), 0.01);
+  EXPECT_LT(good->observability.sd_dt_data_s, 1e-3);
+  // The criterion is that σ against the requirement: half of it warns, and the speed spread it
+  // asks for is twice the flight's (σ(Δt) goes as 1 / spread).
+  calib::CalibrationOptions strict;
+  strict.required_dt_sigma_s = 0.5 * good->observability.sd_dt_data_s;
+  auto tight = calib::Calibrate(Input(syn_good), strict);
+  ASSERT_TRUE(tight.ok());
+  EXPECT_TRUE(tight->observability.warning);
+  EXPECT_NEAR(tight->observability.speed_spread_needed_mps,
+              2 * tight->observability.speed_spread_mps, 1e-6);
 }
 
 TEST(Calibrate, OutlierIsRejectedAndListed) {

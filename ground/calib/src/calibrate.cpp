@@ -619,23 +619,40 @@ Status Rigorous(const std::vector<Image>& ims, const CalibrationInput& in,
   Eigen::SelfAdjointEigenSolver<Matrix7d> ec(Ns);
   ob.condition_number =
       ec.eigenvalues().maxCoeff() / std::max(1e-300, std::abs(ec.eigenvalues().minCoeff()));
-  const Matrix7d Pd_data =
+  Matrix7d Pd_data =
       dscale.asDiagonal() * (Ns + 1e-9 * Matrix7d::Identity()).inverse() * dscale.asDiagonal();
+  // Inflated by σ0² when σ0 > 1, as the estimate's covariance. (Not the sandwich of the
+  // correlated errors: with the regularized inverse it would shrink an unobservable direction
+  // instead of leaving it unbounded.)
+  Pd_data *= std::max(1.0, s02);
   const double var_a = u.dot(Pd_data.topLeftCorner<3, 3>() * u);
   const double cov_ad = u.dot(Pd_data.block<3, 1>(0, 6));
   ob.corr_dt_along_track =
       var_a > 0 && Pd_data(6, 6) > 0 ? cov_ad / std::sqrt(var_a * Pd_data(6, 6)) : 0;
-  ob.warning = std::abs(ob.corr_dt_along_track) > opt.warn_correlation;
-  const std::string what = "corr(dt, along-track lever arm) " +
-                           Fmt("%.3f", ob.corr_dt_along_track) + ", along-track speed " +
-                           Fmt("%.2f", mean_speed) + " +- " + Fmt("%.2f", ob.speed_spread_mps) +
-                           " m/s";
+  const double rho2 = std::min(ob.corr_dt_along_track * ob.corr_dt_along_track, 1.0 - 1e-12);
+  ob.variance_inflation = 1 / (1 - rho2);
+  ob.sd_dt_data_s = std::sqrt(std::max(0.0, Pd_data(6, 6)));
+  ob.required_sd_dt_s = opt.required_dt_sigma_s;
+  // σ(Δt) goes as 1 / (spread of the along-track speeds): the spread that would reach the
+  // requirement with this many images and this EOP/POS noise.
+  ob.speed_spread_needed_mps =
+      ob.sd_dt_data_s > 0 ? ob.speed_spread_mps * ob.sd_dt_data_s / opt.required_dt_sigma_s : 0;
+  ob.warning = !(ob.sd_dt_data_s <= opt.required_dt_sigma_s);
+  const std::string what =
+      "sigma(dt) from the flight alone " + Fmt("%.2f", ob.sd_dt_data_s * 1e3) + " ms, required " +
+      Fmt("%.2f", opt.required_dt_sigma_s * 1e3) + " ms; corr(dt, along-track lever arm) " +
+      Fmt("%.3f", ob.corr_dt_along_track) + ", which inflates both variances " +
+      Fmt("%.0f", ob.variance_inflation) + "x; along-track speed " + Fmt("%.2f", mean_speed) +
+      " +- " + Fmt("%.2f", ob.speed_spread_mps) + " m/s";
   if (ob.warning) {
     ob.message =
         "the exposure delay and the along-track lever arm cannot be separated by this flight (" +
         what +
-        "): fly the calibration lines in opposite headings at two different ground speeds (e.g. "
-        "each line once at cruise speed and once ~30 % slower, both directions)";
+        "): fly the calibration lines at two different ground speeds (e.g. each line once at "
+        "cruise speed and once ~30 % slower, a spread of the along-track speeds of at least " +
+        Fmt("%.1f", std::min(ob.speed_spread_needed_mps, 99.0)) +
+        " m/s), in opposite headings (the opposite headings separate the boresight and a "
+        "constant position error, only the second speed separates dt from the lever arm)";
     run->warnings.push_back(ob.message);
   } else {
     ob.message = "the exposure delay and the along-track lever arm are separated (" + what + ")";

@@ -188,7 +188,11 @@ std::string CalibrationJson(const CalibrationRun& run, int indent) {
                         {"corr_dt_along_track", J(ob.corr_dt_along_track)},
                         {"condition_number", J(ob.condition_number)},
                         {"mean_speed_mps", J(ob.mean_speed_mps)},
-                        {"speed_spread_mps", J(ob.speed_spread_mps)}};
+                        {"speed_spread_mps", J(ob.speed_spread_mps)},
+                        {"sd_dt_data_s", J(ob.sd_dt_data_s)},
+                        {"required_sd_dt_s", J(ob.required_sd_dt_s)},
+                        {"variance_inflation", J(ob.variance_inflation)},
+                        {"speed_spread_needed_mps", J(ob.speed_spread_needed_mps)}};
   const HotshoeCheck& hs = run.hotshoe;
   nlohmann::json hj = {{"count", hs.count},
                        {"latency_known", hs.latency_known},

@@ -89,9 +89,11 @@ struct CalibrationOptions {
   // A weak prior Δt ~ N(0, σ²) keeps a degenerate flight solvable; it pulls Δt by
   // Δt·σ_data²/σ² (1e-9 s for σ_data = 1 ms).
   double dt_prior_sigma_s = 10.0;
-  // |corr(Δt, along-track lever arm)| above this: the warning. For r + v·Δt the correlation is
-  // −mean(v)/rms(v): 0.995 is a spread of the along-track speeds of ~10 % of their mean.
-  double warn_correlation = 0.995;
+  // The observability warning fires when the flight alone (priors left out) determines Δt
+  // worse than this (σ from the data-only normal matrix with the same error model as the
+  // estimate: sandwich, σ0). One ground speed leaves Δt and the along-track lever arm to the
+  // spread of the speeds; a second speed separates them (docs/calib.md §4.3).
+  double required_dt_sigma_s = 1e-3;
   int min_images = 3;
 };
 
@@ -132,10 +134,14 @@ struct LeftOutImage {
 struct Observability {
   bool warning = false;
   std::string message;
-  double corr_dt_along_track = 0;  // of Δt with the lever arm along the mean v_b, data only
-  double condition_number = 0;     // of the data-only normal matrix scaled to a unit diagonal
-  double mean_speed_mps = 0;       // mean along-track ground speed over the images used
-  double speed_spread_mps = 0;     // sd of the along-track speed over the images used
+  double corr_dt_along_track = 0;      // of Δt with the lever arm along the mean v_b, data only
+  double condition_number = 0;         // of the data-only normal matrix scaled to a unit diagonal
+  double mean_speed_mps = 0;           // mean along-track ground speed over the images used
+  double speed_spread_mps = 0;         // sd of the along-track speed over the images used
+  double sd_dt_data_s = 0;             // σ(Δt) from the flight alone (no priors)
+  double required_sd_dt_s = 0;         // CalibrationOptions::required_dt_sigma_s
+  double variance_inflation = 1;       // 1 / (1 − corr²): of Δt and the along-track lever arm
+  double speed_spread_needed_mps = 0;  // the along-track speed spread that would reach it
 };
 
 struct HotshoeCheck {
