@@ -4,6 +4,7 @@
 # rtklib) on the same RINEX when installed; each fixed epoch scored against truth/antenna.csv
 # (wrong fix: Q = 1 and more than 10 cm off). docs/accuracy.md, "GNSS RTK".
 # Usage: tools/rtk_seeds.sh BIN_DIR OUT_DIR FIRST LAST [PRESET]   (PRESET default: calibration)
+# RESOLVE=1: rerun only dgkit gnss and rnx2rtkp on the RINEX an earlier run kept.
 set -euo pipefail
 bin=$1 out=$2 first=$3 last=$4 preset=${5:-calibration}
 mkdir -p "$out"
@@ -14,10 +15,12 @@ pos1-navsys=1
 pos2-armode=fix-and-hold' >"$out/rtk.conf"
 for seed in $(seq "$first" "$last"); do
   d=$out/seed$seed
-  rm -rf "$d"; mkdir -p "$d"
-  "$bin/tools/dgsim" --preset "$preset" --seed "$seed" --out "$d/sim" >"$d/dgsim.log" 2>&1
-  "$bin/firmware/dglogd" --replay "$d/sim" --out "$d/log" >"$d/dglogd.log" 2>&1
-  "$bin/ground/dgkit" rinex "$d/log" -o "$d/rinex" >"$d/rinex.log" 2>&1
+  if [ "${RESOLVE:-0}" != 1 ]; then
+    rm -rf "$d"; mkdir -p "$d"
+    "$bin/tools/dgsim" --preset "$preset" --seed "$seed" --out "$d/sim" >"$d/dgsim.log" 2>&1
+    "$bin/firmware/dglogd" --replay "$d/sim" --out "$d/log" >"$d/dglogd.log" 2>&1
+    "$bin/ground/dgkit" rinex "$d/log" -o "$d/rinex" >"$d/rinex.log" 2>&1
+  fi
   base=$(sed -n 's/^r_e_m = \[\(.*\)\]/\1/p' "$d/sim/truth/gnss.toml" | head -n 1 | tr -d ' ')
   "$bin/ground/dgkit" gnss --mode kinematic --rover "$d/rinex/log.obs" --base "$d/sim/base/base.obs" \
     --base-pos "$base" --nav "$d/sim/base/base.nav" -o "$d/dgkit.pos" >"$d/gnss.log" 2>&1

@@ -97,6 +97,7 @@ struct SatTrack {
   GpsTime prev_t;
   size_t base_epoch = SIZE_MAX;
   bool fixed_once = false;
+  GpsTime amb_start;  // when the ambiguity state was (re)started
 };
 
 class RtkEngine {
@@ -307,6 +308,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
       p_(i, i) = o_.amb_init_sigma_cycles * o_.amb_init_sigma_cycles;
       tr.active = true;
       tr.lock = 0;
+      tr.amb_start = rov.t;
     } else {
       p_(i, i) += o_.amb_process_sigma_cycles * o_.amb_process_sigma_cycles;
     }
@@ -410,6 +412,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
           x_[i] = ((ri.phase_m - bi.phase_m) - (ri.code_m - bi.code_m)) / kLambda;
           p_(i, i) = o_.amb_init_sigma_cycles * o_.amb_init_sigma_cycles;
           tracks_[static_cast<size_t>(prn)].active = true;
+          tracks_[static_cast<size_t>(prn)].amb_start = rov.t;
         }
         continue;
       }
@@ -429,11 +432,28 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     return sol;
   }
 
+  // Settling after a restart: no fix while most of the ambiguities (the reference's counted)
+  // have been carried less than min_lock_s. After a turn with fewer than 4 satellites they
+  // restart together; their floats come from the code until the geometry has changed, and the
+  // code errors of a high-rate receiver are correlated over seconds, which the filter's white
+  // code noise does not know: five epochs of 0.2 s overstate what the floats know. One satellite
+  // restarting (rising, slipping) among settled ones does not stop the fix.
+  if (!o_.instantaneous) {
+    auto fresh = [&](int prn) {
+      return static_cast<double>(rov.t - tracks_[static_cast<size_t>(prn)].amb_start) * 1e-9 <
+             o_.min_lock_s - 1e-6;
+    };
+    int n_fresh = fresh(ref) ? 1 : 0;
+    for (int prn : used_phase) n_fresh += fresh(prn) ? 1 : 0;
+    if (2 * n_fresh > static_cast<int>(used_phase.size()) + 1) return sol;
+  }
+  const std::vector<int>& ar_sats = used_phase;
+
   // Ambiguity resolution on the DD ambiguities N_i - N_ref.
-  const int na = static_cast<int>(used_phase.size());
+  const int na = static_cast<int>(ar_sats.size());
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(na, kNumState);
   for (int k = 0; k < na; ++k) {
-    d(k, kNumPos + used_phase[static_cast<size_t>(k)]) = 1;
+    d(k, kNumPos + ar_sats[static_cast<size_t>(k)]) = 1;
     d(k, kNumPos + ref) = -1;
   }
   const Eigen::VectorXd a = d * x_;
@@ -480,7 +500,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     const ZeroDiff& br = base_zd_[static_cast<size_t>(ref)];
     const Eigen::Vector3d dr = r_fix - r_lin;
     for (int i = 0; i < na; ++i) {
-      const int prn = used_phase[static_cast<size_t>(i)];
+      const int prn = ar_sats[static_cast<size_t>(i)];
       const ZeroDiff& ri = rz[static_cast<size_t>(prn)];
       const ZeroDiff& bi = base_zd_[static_cast<size_t>(prn)];
       const double dd = (ri.phase_m - bi.phase_m) - (rr.phase_m - br.phase_m);
@@ -499,7 +519,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   if (o_.fix_and_hold && !o_.instantaneous) {
     // The position takes part: the update must keep its cross-covariances consistent.
     std::vector<int> idx{0, 1, 2, kNumPos + ref};
-    for (int prn : used_phase) idx.push_back(kNumPos + prn);
+    for (int prn : ar_sats) idx.push_back(kNumPos + prn);
     // DD ambiguity k = N_prn - N_ref: row of f times that.
     Eigen::MatrixXd dsub = Eigen::MatrixXd::Zero(na, 3 + na + 1);
     for (int k = 0; k < na; ++k) {

@@ -44,6 +44,12 @@ struct RtkOptions {
   // cycles, and dropping one of them until the ratio passed fixed wrong subsets (1.5-2.7 m,
   // success rates 0.03-0.2) on dgsim's calibration flight; the full set keeps the ratio test.
   double min_fix_success_rate = 0.999;
+  // Settling: no fix while more than half of the ambiguities (the reference's counted) have been
+  // carried less than this since their (re)start (not in instantaneous mode). After the turns of
+  // dgsim's calibration preset every ambiguity restarts at once; full-set fixes of floats 0.2-1 s
+  // old (1-5 epochs at 5 Hz, sigma 2.5-5.5 cycles) passed the ratio test at 3.0-3.5 and were
+  // 0.87 m off on 4 of 30 seeds.
+  double min_lock_s = 1.0;
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
   double partial_min_ratio = 0;     // kDropLeastPrecise: ratio a subset must pass (0: min_ratio)
