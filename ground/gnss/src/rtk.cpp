@@ -173,7 +173,8 @@ class RtkEngine {
   Eigen::VectorXd x_;
   Eigen::MatrixXd p_;
   bool pos_init_ = false;
-  double interval_s_ = 0;  // nominal rover interval (median of the first differences)
+  bool fixed_before_ = false;  // a fix was accepted earlier in the run (settling applies)
+  double interval_s_ = 0;      // nominal rover interval (median of the first differences)
   std::array<SatTrack, kNumAmb> tracks_{};
   std::optional<Eigen::Vector3d> prior_;
   size_t cached_base_ = SIZE_MAX;
@@ -438,7 +439,8 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   // code errors of a high-rate receiver are correlated over seconds, which the filter's white
   // code noise does not know: five epochs of 0.2 s overstate what the floats know. One satellite
   // restarting (rising, slipping) among settled ones does not stop the fix.
-  if (!o_.instantaneous) {
+  // Not before the run's first fix (see RtkOptions::min_lock_s).
+  if (!o_.instantaneous && fixed_before_) {
     auto fresh = [&](int prn) {
       return static_cast<double>(rov.t - tracks_[static_cast<size_t>(prn)].amb_start) * 1e-9 <
              o_.min_lock_s - 1e-6;
@@ -514,6 +516,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     }
   }
   sol.quality = SolutionQuality::kFix;
+  fixed_before_ = true;
   sol.r_e_m = r_fix;
   sol.cov_r_e_m2 = 0.5 * (p_fix + p_fix.transpose());
   if (o_.fix_and_hold && !o_.instantaneous) {

@@ -48,7 +48,10 @@ struct RtkOptions {
   // carried less than this since their (re)start (not in instantaneous mode). After the turns of
   // dgsim's calibration preset every ambiguity restarts at once; full-set fixes of floats 0.2-1 s
   // old (1-5 epochs at 5 Hz, sigma 2.5-5.5 cycles) passed the ratio test at 3.0-3.5 and were
-  // 0.87 m off on 4 of 30 seeds.
+  // 0.87 m off on 4 of 30 seeds. It applies to re-fixes, not before the run's first fix: the
+  // first fixes of those 30 seeds (static on the ground) were right without it, and the INS/GNSS
+  // test on dgsim's smoke flight (tests/ins/lc_test.cpp) lost 60 of 694 GNSS updates when its
+  // first second was float.
   double min_lock_s = 1.0;
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
