@@ -97,6 +97,7 @@ struct SatTrack {
   GpsTime prev_t;
   size_t base_epoch = SIZE_MAX;
   bool fixed_once = false;
+  GpsTime amb_start;  // when the ambiguity state was (re)started
 };
 
 class RtkEngine {
@@ -110,6 +111,20 @@ class RtkEngine {
 
   std::optional<PvtSolution> Process(const ObsEpoch& rov, const ObsEpoch* base, size_t base_idx);
   void set_interval(double s) { interval_s_ = s; }
+  // A loss-of-lock flag restarts the satellite's ambiguity whether or not its epoch gets a
+  // solution: in a turn with fewer than 4 satellites the single point solution fails, and a
+  // satellite that slipped or re-acquired there carries no flag afterwards.
+  void NoteSlips(const ObsEpoch& e) {
+    for (const SatObs& so : e.sats) {
+      if (so.sat.sys != System::kGps || !so.sat.valid()) continue;
+      const SignalObs* s = so.FirstWithPr('1');
+      if (!s || !(s->lli & kLliSlip)) continue;
+      if (tracks_[so.sat.prn].active) {
+        ResetAmb(so.sat.prn);
+        if (st_) ++st_->slips_lli;
+      }
+    }
+  }
 
  private:
   double PhaseVar(double el) const {
@@ -158,7 +173,8 @@ class RtkEngine {
   Eigen::VectorXd x_;
   Eigen::MatrixXd p_;
   bool pos_init_ = false;
-  double interval_s_ = 0;  // nominal rover interval (median of the first differences)
+  bool fixed_before_ = false;  // a fix was accepted earlier in the run (settling applies)
+  double interval_s_ = 0;      // nominal rover interval (median of the first differences)
   std::array<SatTrack, kNumAmb> tracks_{};
   std::optional<Eigen::Vector3d> prior_;
   size_t cached_base_ = SIZE_MAX;
@@ -167,6 +183,7 @@ class RtkEngine {
 
 std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoch* base,
                                               size_t base_idx) {
+  NoteSlips(rov);
   const Eigen::Vector3d* prior = prior_ ? &*prior_ : nullptr;
   auto spp = SolveSinglePoint(rov, nav_, o_.spp, prior);
   if (!spp.ok()) return std::nullopt;
@@ -292,6 +309,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
       p_(i, i) = o_.amb_init_sigma_cycles * o_.amb_init_sigma_cycles;
       tr.active = true;
       tr.lock = 0;
+      tr.amb_start = rov.t;
     } else {
       p_(i, i) += o_.amb_process_sigma_cycles * o_.amb_process_sigma_cycles;
     }
@@ -395,6 +413,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
           x_[i] = ((ri.phase_m - bi.phase_m) - (ri.code_m - bi.code_m)) / kLambda;
           p_(i, i) = o_.amb_init_sigma_cycles * o_.amb_init_sigma_cycles;
           tracks_[static_cast<size_t>(prn)].active = true;
+          tracks_[static_cast<size_t>(prn)].amb_start = rov.t;
         }
         continue;
       }
@@ -414,11 +433,29 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     return sol;
   }
 
+  // Settling after a restart: no fix while most of the ambiguities (the reference's counted)
+  // have been carried less than min_lock_s. After a turn with fewer than 4 satellites they
+  // restart together; their floats come from the code until the geometry has changed, and the
+  // code errors of a high-rate receiver are correlated over seconds, which the filter's white
+  // code noise does not know: five epochs of 0.2 s overstate what the floats know. One satellite
+  // restarting (rising, slipping) among settled ones does not stop the fix.
+  // Not before the run's first fix (see RtkOptions::min_lock_s).
+  if (!o_.instantaneous && fixed_before_) {
+    auto fresh = [&](int prn) {
+      return static_cast<double>(rov.t - tracks_[static_cast<size_t>(prn)].amb_start) * 1e-9 <
+             o_.min_lock_s - 1e-6;
+    };
+    int n_fresh = fresh(ref) ? 1 : 0;
+    for (int prn : used_phase) n_fresh += fresh(prn) ? 1 : 0;
+    if (2 * n_fresh > static_cast<int>(used_phase.size()) + 1) return sol;
+  }
+  const std::vector<int>& ar_sats = used_phase;
+
   // Ambiguity resolution on the DD ambiguities N_i - N_ref.
-  const int na = static_cast<int>(used_phase.size());
+  const int na = static_cast<int>(ar_sats.size());
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(na, kNumState);
   for (int k = 0; k < na; ++k) {
-    d(k, kNumPos + used_phase[static_cast<size_t>(k)]) = 1;
+    d(k, kNumPos + ar_sats[static_cast<size_t>(k)]) = 1;
     d(k, kNumPos + ref) = -1;
   }
   const Eigen::VectorXd a = d * x_;
@@ -430,6 +467,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
   pf.min_partial_ambiguities = o_.min_partial_ambiguities;
   pf.method = o_.par_method;
   pf.partial_min_ratio = o_.partial_min_ratio;
+  pf.min_fixed_success_rate = o_.min_fix_success_rate;
   pf.min_success_rate = o_.par_success_rate;
   if (na < o_.min_fix_ambiguities) return sol;
   auto fix = PartialFix(a, qa, pf);
@@ -464,7 +502,7 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     const ZeroDiff& br = base_zd_[static_cast<size_t>(ref)];
     const Eigen::Vector3d dr = r_fix - r_lin;
     for (int i = 0; i < na; ++i) {
-      const int prn = used_phase[static_cast<size_t>(i)];
+      const int prn = ar_sats[static_cast<size_t>(i)];
       const ZeroDiff& ri = rz[static_cast<size_t>(prn)];
       const ZeroDiff& bi = base_zd_[static_cast<size_t>(prn)];
       const double dd = (ri.phase_m - bi.phase_m) - (rr.phase_m - br.phase_m);
@@ -478,12 +516,13 @@ std::optional<PvtSolution> RtkEngine::Process(const ObsEpoch& rov, const ObsEpoc
     }
   }
   sol.quality = SolutionQuality::kFix;
+  fixed_before_ = true;
   sol.r_e_m = r_fix;
   sol.cov_r_e_m2 = 0.5 * (p_fix + p_fix.transpose());
   if (o_.fix_and_hold && !o_.instantaneous) {
     // The position takes part: the update must keep its cross-covariances consistent.
     std::vector<int> idx{0, 1, 2, kNumPos + ref};
-    for (int prn : used_phase) idx.push_back(kNumPos + prn);
+    for (int prn : ar_sats) idx.push_back(kNumPos + prn);
     // DD ambiguity k = N_prn - N_ref: row of f times that.
     Eigen::MatrixXd dsub = Eigen::MatrixXd::Zero(na, 3 + na + 1);
     for (int k = 0; k < na; ++k) {
@@ -519,6 +558,7 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
   }
   const ObsData& base_used = smoothed_base ? *smoothed_base : base;
   RtkEngine engine(nav, base_r_e_m, options, st);
+  size_t last_base = SIZE_MAX;  // the last base epoch whose loss-of-lock flags were applied
   if (const double interval_s = MedianEpochInterval_s(rover); interval_s > 0)
     engine.set_interval(interval_s);
   std::vector<PvtSolution> out;
@@ -531,6 +571,13 @@ std::vector<PvtSolution> SolveRtkAll(const ObsData& rover, const ObsData& base,
     ++st->epochs;
     auto bi = NearestBaseEpoch(base_used.epochs, e.t, options.base_time_tolerance_s);
     if (!bi) ++st->no_base;
+    // Base epochs between the ones used (a rover gap, a base faster than the rover): their
+    // loss-of-lock flags count as well.
+    if (bi && (last_base == SIZE_MAX || *bi > last_base)) {
+      for (size_t k = last_base == SIZE_MAX ? *bi : last_base + 1; k <= *bi; ++k)
+        engine.NoteSlips(base_used.epochs[k]);
+      last_base = *bi;
+    }
     auto sol = engine.Process(e, bi ? &base_used.epochs[*bi] : nullptr, bi ? *bi : SIZE_MAX);
     if (!sol) continue;
     ++st->solutions;

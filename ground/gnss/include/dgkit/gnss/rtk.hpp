@@ -38,6 +38,21 @@ struct RtkOptions {
   // ambiguities were wrong on dgsim's one-hour flight.
   int min_partial_ambiguities = 5;
   double small_fix_max_sigma_cycles = 0.05;
+  // A partial fix (a subset of the DD ambiguities) also needs the bootstrapped success rate of
+  // the subset to reach this (PartialFixOptions::min_fixed_success_rate; 0: ratio test only).
+  // After a restart (a turn with fewer than 4 satellites) the float ambiguities have σ of 1-5
+  // cycles, and dropping one of them until the ratio passed fixed wrong subsets (1.5-2.7 m,
+  // success rates 0.03-0.2) on dgsim's calibration flight; the full set keeps the ratio test.
+  double min_fix_success_rate = 0.999;
+  // Settling: no fix while more than half of the ambiguities (the reference's counted) have been
+  // carried less than this since their (re)start (not in instantaneous mode). After the turns of
+  // dgsim's calibration preset every ambiguity restarts at once; full-set fixes of floats 0.2-1 s
+  // old (1-5 epochs at 5 Hz, sigma 2.5-5.5 cycles) passed the ratio test at 3.0-3.5 and were
+  // 0.87 m off on 4 of 30 seeds. It applies to re-fixes, not before the run's first fix: the
+  // first fixes of those 30 seeds (static on the ground) were right without it, and the INS/GNSS
+  // test on dgsim's smoke flight (tests/ins/lc_test.cpp) lost 60 of 694 GNSS updates when its
+  // first second was float.
+  double min_lock_s = 1.0;
   PartialFixMethod par_method = PartialFixMethod::kDropLeastPrecise;
   double par_success_rate = 0.999;  // kDecorrelatedSuccessRate
   double partial_min_ratio = 0;     // kDropLeastPrecise: ratio a subset must pass (0: min_ratio)
