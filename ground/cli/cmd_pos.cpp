@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.hpp"
 #include "cli/json_out.hpp"
 #include "dgkit/common/progress.hpp"
@@ -19,6 +17,7 @@
 #include "dgkit/ins/imu_noise.hpp"
 #include "dgkit/ins/imu_text.hpp"
 #include "dgkit/ins/lc_filter.hpp"
+#include "dgkit/ins/lc_summary.hpp"
 #include "dgkit/io/clock_model.hpp"
 #include "dgkit/io/imu_log.hpp"
 #include "dgkit/pos/payload.hpp"
@@ -179,44 +178,10 @@ int Run(const PosArgs& a) {
                 a.out.c_str(), traj.samples.size(), lo.smooth ? "LC + RTS" : "LC forward",
                 static_cast<unsigned long long>(s.gnss_used),
                 static_cast<unsigned long long>(s.gnss_rejected), s.outages.size());
-  if (!a.json.empty()) {
-    nlohmann::json j;
-    j["pos_file"] = a.out;
-    j["mode"] = lo.smooth ? "lc+rts" : "lc";
-    j["imu"] = {{"file", a.imu},
-                {"samples", imu->samples.size()},
-                {"rate_hz", imu->nominal_rate_hz},
-                {"preset", lo.noise.name},
-                {"gaps_bridged", s.imu_gaps_bridged.size()}};
-    j["gnss"] = {{"file", a.lc},
-                 {"solutions", fixes.size()},
-                 {"in_imu_span", s.gnss_in_span},
-                 {"outside", s.gnss_outside},
-                 {"updates_used", s.gnss_used},
-                 {"rejected", s.gnss_rejected},
-                 {"forced_after_rejects", s.gnss_forced}};
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& o : s.outages)
-      out.push_back({{"t_gps_s", o.t_begin.seconds()}, {"duration_s", o.duration_s}});
-    j["outages_bridged"] = out;
-    j["epochs"] = traj.samples.size();
-    j["t_begin_gps_s"] = traj.samples.front().t.seconds();
-    j["t_end_gps_s"] = traj.samples.back().t.seconds();
-    j["alignment"] = s.alignment;
-    j["smoother_nodes"] = s.nodes;
-    j["estimates"] = {
-        {"gyro_bias_dph",
-         {rot::RadToDeg(s.gyro_bias_rps.x()) * 3600, rot::RadToDeg(s.gyro_bias_rps.y()) * 3600,
-          rot::RadToDeg(s.gyro_bias_rps.z()) * 3600}},
-        {"accel_bias_mg",
-         {s.accel_bias_mps2.x() / 9.80665e-3, s.accel_bias_mps2.y() / 9.80665e-3,
-          s.accel_bias_mps2.z() / 9.80665e-3}},
-        {"gyro_scale_ppm", {s.gyro_scale_ppm.x(), s.gyro_scale_ppm.y(), s.gyro_scale_ppm.z()}},
-        {"accel_scale_ppm", {s.accel_scale_ppm.x(), s.accel_scale_ppm.y(), s.accel_scale_ppm.z()}},
-        {"r_b_ant_m", {s.r_b_ant_m.x(), s.r_b_ant_m.y(), s.r_b_ant_m.z()}},
-        {"r_b_ant_sigma_m", {s.r_b_ant_sigma_m.x(), s.r_b_ant_sigma_m.y(), s.r_b_ant_sigma_m.z()}}};
-    if (!WriteJsonOutput("pos", a.json, j)) return kExitBadInput;
-  }
+  if (!a.json.empty() &&
+      !WriteJsonText("pos", a.json,
+                     ins::LcSummaryJson(lo, *res, *imu, fixes.size(), {a.out, a.imu, a.lc})))
+    return kExitBadInput;
   return kExitOk;
 }
 

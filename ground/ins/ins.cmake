@@ -2,7 +2,7 @@
 # presets, the loosely coupled filter and the RTS smoother. Uses io (the ImuSeries type) and pos
 # (the trajectory it produces); GeographicLib for normal gravity.
 dgkit_add_module(ins
-  SOURCES src/mechanization.cpp src/imu_text.cpp src/imu_noise.cpp src/lc_filter.cpp
+  SOURCES src/mechanization.cpp src/imu_text.cpp src/imu_noise.cpp src/lc_filter.cpp src/lc_summary.cpp
   DEPS io pos
   PUBLIC_LIBS Eigen3::Eigen
-  PRIVATE_LIBS GeographicLib::GeographicLib)
+  PRIVATE_LIBS GeographicLib::GeographicLib nlohmann_json::nlohmann_json)
