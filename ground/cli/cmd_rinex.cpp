@@ -8,11 +8,8 @@
 #include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.hpp"
 #include "cli/json_out.hpp"
-#include "dgkit/common/json_text.hpp"
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/spp.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
@@ -90,19 +87,10 @@ int RunRinex(const RinexArgs& args) {
   const gnss::UbxDecodeStats& s = data->stats;
   std::fprintf(stderr, "dgkit rinex: %s (%s):\n%s", args.input.c_str(), kind.c_str(),
                gnss::FormatUbxDecodeStats(s).c_str());
-  if (!args.json_path.empty()) {
-    nlohmann::json j;
-    j["input"] = args.input;
-    j["input_kind"] = kind;
-    j["obs_file"] = obs_path;
-    j["nav_file"] = nav_path;
-    j["epochs"] = obs.epochs.size();
-    j["ephemerides"] = data->nav.size();
-    j["iono"] = data->nav.iono.valid;
-    j["stats"] = gnss::UbxDecodeStatsToJson(s);
-    j["problems"] = data->problems;
-    if (!WriteJsonOutput("rinex", args.json_path, j)) return kExitBadInput;
-  }
+  if (!WriteJsonOutput(
+          "rinex", args.json_path,
+          gnss::RinexConversionSummaryJson(args.input, kind, obs_path, nav_path, *data)))
+    return kExitBadInput;
   return kExitOk;
 }
 

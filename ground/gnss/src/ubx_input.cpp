@@ -534,6 +534,22 @@ std::string FormatUbxDecodeStats(const UbxDecodeStats& s) {
   return o;
 }
 
+nlohmann::json RinexConversionSummaryJson(const std::string& input, const std::string& kind,
+                                          const std::string& obs_file, const std::string& nav_file,
+                                          const GnssStreamData& data) {
+  nlohmann::json j;
+  j["input"] = input;
+  j["input_kind"] = kind;
+  j["obs_file"] = obs_file;
+  j["nav_file"] = nav_file;
+  j["epochs"] = data.obs.epochs.size();
+  j["ephemerides"] = data.nav.size();
+  j["iono"] = data.nav.iono.valid;
+  j["stats"] = UbxDecodeStatsToJson(data.stats);
+  j["problems"] = data.problems;
+  return j;
+}
+
 nlohmann::json UbxDecodeStatsToJson(const UbxDecodeStats& s) {
   nlohmann::json j;
   j["bytes"] = s.bytes;

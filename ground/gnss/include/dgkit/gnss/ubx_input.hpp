@@ -115,5 +115,11 @@ Result<GnssStreamData> ReadObservationInput(const std::string& path,
 std::string FormatUbxDecodeStats(const UbxDecodeStats& stats);
 // The counters as a JSON object (names as in the struct).
 nlohmann::json UbxDecodeStatsToJson(const UbxDecodeStats& stats);
+// The `dgkit rinex --json` summary (docs/cli.md "dgkit rinex"): the input and its kind, the files
+// written, the epoch and ephemeris counts, whether Klobuchar coefficients were found, the
+// counters and the problems.
+nlohmann::json RinexConversionSummaryJson(const std::string& input, const std::string& kind,
+                                          const std::string& obs_file, const std::string& nav_file,
+                                          const GnssStreamData& data);
 
 }  // namespace dgkit::gnss
