@@ -66,6 +66,9 @@ cat "$out/table1.txt"
 echo "truth (dgsim, $c/sim/truth/mounting.toml):"
 grep -E '^(camera_lever_arm_b_m|boresight_deg|exposure_delay_s) ' "$c/sim/truth/mounting.toml" |
   sed 's/^/  /'
+echo "  in the accelerometer triad frame the POS is in (what the calibration finds; truth/imu.toml):"
+grep -E '^(camera_lever_arm_accel_triad_m|boresight_accel_triad_deg) ' "$c/sim/truth/imu.toml" |
+  sed 's/^/  /'
 echo
 
 echo "== mission: dgkit georef (POS + calibration, no ground control) -> dgkit verify"

@@ -65,6 +65,17 @@ TEST(CalibrateChain, CalibrationFlightRecoversTheMounting) {
   const std::vector<double> bore = {dgkit::rot::RadToDeg(in_s.boresight.omega_rad),
                                     dgkit::rot::RadToDeg(in_s.boresight.phi_rad),
                                     dgkit::rot::RadToDeg(in_s.boresight.kappa_rad)};
+  // dgsim writes the same truth, computed its own way (the polar decomposition of accel_T instead
+  // of its antisymmetric part): the two agree to second order in the misalignments.
+  const std::string imu_truth = Text(out + "/sim/truth/imu.toml");
+  const auto bore_dgsim = Array(imu_truth, "boresight_accel_triad_deg");
+  const auto lever_dgsim = Array(imu_truth, "camera_lever_arm_accel_triad_m");
+  ASSERT_EQ(bore_dgsim.size(), 3u);
+  ASSERT_EQ(lever_dgsim.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(bore_dgsim[k], bore[k], 1e-4) << k;
+    EXPECT_NEAR(lever_dgsim[k], lever[k], 1e-6) << k;
+  }
   std::printf(
       "truth boresight in b %.4f %.4f %.4f deg, in the triad frame %.4f %.4f %.4f deg; "
       "rigorous %.4f %.4f %.4f deg\n",

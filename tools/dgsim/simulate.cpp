@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/SVD>
+
 #include "camera.hpp"
 #include "camera_events.hpp"
 #include "clock.hpp"
@@ -486,6 +488,28 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     im << "gyro_turn_on_bias_rps = " << Vec3Toml(imu.gyro().turn_on()) << "\n";
     im << "accel_T = " << MatToml(imu.accel().T()) << "\n";
     im << "accel_turn_on_bias_mps2 = " << Vec3Toml(imu.accel().turn_on()) << "\n";
+    {
+      // The camera mounting in the accelerometer triad's own frame a (docs/dgsim.md §9): the
+      // rotation closest to accel_T (polar decomposition), measured = T·true ≈ R_a_b·true. An
+      // INS/GNSS filter's body frame is this frame (the rotation common to both triads cannot be
+      // seen from inside the IMU), so a calibration against its POS finds these values.
+      Eigen::Matrix3d R_a_b = Eigen::Matrix3d::Identity();
+      if (s.imu.errors) {
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(imu.accel().T(),
+                                                    Eigen::ComputeFullU | Eigen::ComputeFullV);
+        R_a_b = svd.matrixU() * svd.matrixV().transpose();
+      }
+      const Eigen::Matrix3d R_mount = NadirMountRcb();
+      const Eigen::Vector3d bore_a =
+          OpkFromMatrix(R_mount.transpose() * R_a_b * R_mount *
+                        MatrixFromOpk(bs[0] * kPi / 180, bs[1] * kPi / 180, bs[2] * kPi / 180));
+      im << "# mounting.toml's camera mounting in the accelerometer triad frame a (the POS's body\n"
+            "# frame; depends on this IMU unit): r_a = R_a_b r_b, R_c_a = R_mount * R_bore_a\n";
+      im << "R_a_b = " << MatToml(R_a_b) << "\n";
+      im << "camera_lever_arm_accel_triad_m = " << Vec3Toml(R_a_b * truth.r_b_cam()) << "\n";
+      im << "boresight_accel_triad_deg = "
+         << Vec3Toml({bore_a[0] * 180 / kPi, bore_a[1] * 180 / kPi, bore_a[2] * 180 / kPi}) << "\n";
+    }
     DGSIM_TRY(WriteTextFile(tdir + "imu.toml", im.str()));
     // The payload file a user would write: nominal values (payload_writer.hpp).
     DGSIM_TRY(WritePayloadToml(out_dir + "/payload.toml",
