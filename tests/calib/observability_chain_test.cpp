@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "calib/chain_util.hpp"
 #include "cli_runner.hpp"
 
 namespace {
@@ -21,20 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using dgkit::testing::RunCommand;
 
-std::string Text(const std::string& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<double> Array(const std::string& toml, const std::string& key) {
-  std::smatch m;
-  const std::regex re("(^|\\n)" + key + " = \\[([^\\]]*)\\]");
-  EXPECT_TRUE(std::regex_search(toml, m, re)) << key;
-  std::vector<double> v;
-  std::stringstream ss(m[2].str());
-  for (std::string t; std::getline(ss, t, ',');) v.push_back(std::stod(t));
-  return v;
-}
+using dgkit::calib_test::Array;
+using dgkit::calib_test::Text;
 
 struct Flight {
   nlohmann::json j;
