@@ -12,7 +12,6 @@
 
 namespace dgsim {
 
-
 dgkit::Result<std::vector<ByteChunk>> UartChunks(const std::vector<double>& t_send,
                                                  const std::vector<int64_t>& length, int64_t baud,
                                                  double latency_s, double jitter_s,

@@ -83,8 +83,8 @@ SatState EvalLnav(const LnavEphemeris& e, GpsTime t) {
   const double r = a * one_m_ecos + dr;
   const double inc = e.i0_rad + di + e.idot_rps * tk;
   const double xp = r * std::cos(u), yp = r * std::sin(u);
-  const double omega_k = e.omega0_rad + (e.omega_dot_rps - kOmegaEarthRadPerS) * tk -
-                         kOmegaEarthRadPerS * e.toe_s;
+  const double omega_k =
+      e.omega0_rad + (e.omega_dot_rps - kOmegaEarthRadPerS) * tk - kOmegaEarthRadPerS * e.toe_s;
   const double so = std::sin(omega_k), co = std::cos(omega_k);
   const double si = std::sin(inc), ci = std::cos(inc);
   SatState s;
