@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -17,10 +18,25 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "dgkit/common/bytes.hpp"
 #include "dgkit/common/ubx.hpp"
 
 namespace gnss_test {
+
+// A truth path of rows (t_gps_s, x, y, z) sorted by time (dgsim's truth/antenna.csv), linearly
+// interpolated at t; the end rows beyond the path.
+inline Eigen::Vector3d InterpolatePath(const std::vector<std::array<double, 4>>& path, double t) {
+  auto it = std::lower_bound(path.begin(), path.end(), t - 1e-6,
+                             [](const std::array<double, 4>& a, double x) { return a[0] < x; });
+  if (it == path.end()) --it;
+  if (it == path.begin() || std::abs((*it)[0] - t) < 1e-6) return {(*it)[1], (*it)[2], (*it)[3]};
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double w = (t - a[0]) / (b[0] - a[0]);
+  return {a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]), a[3] + w * (b[3] - a[3])};
+}
 
 using Words = std::array<uint32_t, 10>;  // 24-bit data words d1..d24 (bit 23 = d1)
 

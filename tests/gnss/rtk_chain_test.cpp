@@ -24,16 +24,7 @@ using dgkit::testing::RunCommand;
 
 struct Truth {
   std::vector<std::array<double, 4>> path;  // t_gps_s, x, y, z (antenna, ECEF)
-  Eigen::Vector3d At(double t) const {
-    auto it = std::lower_bound(path.begin(), path.end(), t,
-                               [](const std::array<double, 4>& a, double x) { return a[0] < x; });
-    if (it == path.begin()) return {(*it)[1], (*it)[2], (*it)[3]};
-    if (it == path.end()) --it;
-    const auto& b = *it;
-    const auto& a = *(it - 1);
-    const double w = (t - a[0]) / (b[0] - a[0]);
-    return {a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]), a[3] + w * (b[3] - a[3])};
-  }
+  Eigen::Vector3d At(double t) const { return gnss_test::InterpolatePath(path, t); }
 };
 
 struct Score {

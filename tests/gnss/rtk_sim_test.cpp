@@ -83,14 +83,7 @@ std::optional<Flight> Simulate(const std::string& preset) {
 }
 
 Eigen::Vector3d TruthAt(const Flight& f, double t) {
-  auto it = std::lower_bound(f.truth.begin(), f.truth.end(), t - 1e-6,
-                             [](const std::array<double, 4>& a, double x) { return a[0] < x; });
-  if (it == f.truth.end()) --it;
-  if (it == f.truth.begin() || std::abs((*it)[0] - t) < 1e-6) return {(*it)[1], (*it)[2], (*it)[3]};
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  const double w = (t - a[0]) / (b[0] - a[0]);
-  return {a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]), a[3] + w * (b[3] - a[3])};
+  return gnss_test::InterpolatePath(f.truth, t);
 }
 
 struct Score {
