@@ -14,6 +14,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "dgkit/common/format_number.hpp"
+
 namespace dgkit::calib {
 
 namespace {
@@ -47,12 +49,6 @@ double WrapPi(double a) {
 
 Vector3d OpkDiff(const Vector3d& a, const Vector3d& b) {
   return {WrapPi(a[0] - b[0]), WrapPi(a[1] - b[1]), WrapPi(a[2] - b[2])};
-}
-
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 std::string IdList(const std::vector<std::string>& ids) {
@@ -639,18 +635,19 @@ Status Rigorous(const std::vector<Image>& ims, const CalibrationInput& in,
       ob.sd_dt_data_s > 0 ? ob.speed_spread_mps * ob.sd_dt_data_s / opt.required_dt_sigma_s : 0;
   ob.warning = !(ob.sd_dt_data_s <= opt.required_dt_sigma_s);
   const std::string what =
-      "sigma(dt) from the flight alone " + Fmt("%.2f", ob.sd_dt_data_s * 1e3) + " ms, required " +
-      Fmt("%.2f", opt.required_dt_sigma_s * 1e3) + " ms; corr(dt, along-track lever arm) " +
-      Fmt("%.3f", ob.corr_dt_along_track) + ", which inflates both variances " +
-      Fmt("%.0f", ob.variance_inflation) + "x; along-track speed " + Fmt("%.2f", mean_speed) +
-      " +- " + Fmt("%.2f", ob.speed_spread_mps) + " m/s";
+      "sigma(dt) from the flight alone " + FormatNumber("%.2f", ob.sd_dt_data_s * 1e3) +
+      " ms, required " + FormatNumber("%.2f", opt.required_dt_sigma_s * 1e3) +
+      " ms; corr(dt, along-track lever arm) " + FormatNumber("%.3f", ob.corr_dt_along_track) +
+      ", which inflates both variances " + FormatNumber("%.0f", ob.variance_inflation) +
+      "x; along-track speed " + FormatNumber("%.2f", mean_speed) + " +- " +
+      FormatNumber("%.2f", ob.speed_spread_mps) + " m/s";
   if (ob.warning) {
     ob.message =
         "the exposure delay and the along-track lever arm cannot be separated by this flight (" +
         what +
         "): fly the calibration lines at two different ground speeds (e.g. each line once at "
         "cruise speed and once ~30 % slower, a spread of the along-track speeds of at least " +
-        Fmt("%.1f", std::min(ob.speed_spread_needed_mps, 99.0)) +
+        FormatNumber("%.1f", std::min(ob.speed_spread_needed_mps, 99.0)) +
         " m/s), in opposite headings (the opposite headings separate the boresight and a "
         "constant position error, only the second speed separates dt from the lever arm)";
     run->warnings.push_back(ob.message);
@@ -695,12 +692,14 @@ Result<CalibrationRun> Calibrate(const CalibrationInput& in, const CalibrationOp
   const GpsTime t0 = in.pos->samples.front().t, t1 = in.pos->samples.back().t;
   for (const auto& e : in.eops) {
     const GpsTime t = by_id[e.image_id]->t_trigger;
-    if (t < t0 || t > t1) outside.push_back(e.image_id + " (" + Fmt("%.3f", t.seconds()) + " s)");
+    if (t < t0 || t > t1)
+      outside.push_back(e.image_id + " (" + FormatNumber("%.3f", t.seconds()) + " s)");
   }
   if (!outside.empty())
     return Status::Error(in.events_file + ": triggers outside the POS span " +
-                         Fmt("%.3f", t0.seconds()) + " .. " + Fmt("%.3f", t1.seconds()) + " s of " +
-                         in.pos_file + ": images " + IdList(outside));
+                         FormatNumber("%.3f", t0.seconds()) + " .. " +
+                         FormatNumber("%.3f", t1.seconds()) + " s of " + in.pos_file + ": images " +
+                         IdList(outside));
   for (const auto& e : in.events)
     if (!with_eop.count(e.image_id))
       run.left_out.push_back({e.image_id, "no EOP (not a calibration image)"});
@@ -811,8 +810,8 @@ Result<CalibrationRun> Calibrate(const CalibrationInput& in, const CalibrationOp
     }
     if (pi.outlier)
       run.left_out.push_back({pi.image_id, "rigorous: outlier (chi2 " +
-                                               Fmt("%.1f", pi.rigorous_chi2) + " > " +
-                                               Fmt("%.1f", opt.outlier_chi2) + ")"});
+                                               FormatNumber("%.1f", pi.rigorous_chi2) + " > " +
+                                               FormatNumber("%.1f", opt.outlier_chi2) + ")"});
   }
   if (run.methods[kRigorous].computed && hs.count > 0) {
     const MethodEstimate& m = run.methods[kRigorous];

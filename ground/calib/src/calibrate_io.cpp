@@ -1,7 +1,6 @@
 // Calibration inputs and outputs: EOPs with their covariance, calibrate.json and the text table
 // (docs/calib.md §3, §5).
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -10,18 +9,13 @@
 
 #include "dgkit/calib/calibrate.hpp"
 #include "dgkit/common/csv.hpp"
+#include "dgkit/common/format_number.hpp"
 #include "dgkit/common/json_text.hpp"
 #include "dgkit/photo/files.hpp"
 
 namespace dgkit::calib {
 
 namespace {
-
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 // JSON numbers: never NaN or inf in an output (they become 0; the estimators do not produce them).
 double J(double v) {
@@ -228,10 +222,11 @@ std::string CalibrationTable(const CalibrationRun& run) {
                          const Eigen::Vector3d& b, bool show_dt) {
       o << "  " << label;
       for (size_t pad = std::string(label).size(); pad < 24; ++pad) o << ' ';
-      o << (show_dt ? Fmt("%9.4f", dt) : std::string("        -")) << "  | " << Fmt("%8.4f", r[0])
-        << " " << Fmt("%8.4f", r[1]) << " " << Fmt("%8.4f", r[2]) << " | "
-        << Fmt("%8.4f", rot::RadToDeg(b[0])) << " " << Fmt("%8.4f", rot::RadToDeg(b[1])) << " "
-        << Fmt("%8.4f", rot::RadToDeg(b[2])) << "\n";
+      o << (show_dt ? FormatNumber("%9.4f", dt) : std::string("        -")) << "  | "
+        << FormatNumber("%8.4f", r[0]) << " " << FormatNumber("%8.4f", r[1]) << " "
+        << FormatNumber("%8.4f", r[2]) << " | " << FormatNumber("%8.4f", rot::RadToDeg(b[0])) << " "
+        << FormatNumber("%8.4f", rot::RadToDeg(b[1])) << " "
+        << FormatNumber("%8.4f", rot::RadToDeg(b[2])) << "\n";
     };
     row("most probable value", m.dt_s, m.r_b_cam_m, m.boresight_rad, m.dt_estimated);
     row("standard deviation", m.sd_dt_s, m.sd_r_b_cam_m, m.sd_boresight_rad, m.dt_estimated);
@@ -240,17 +235,17 @@ std::string CalibrationTable(const CalibrationRun& run) {
        "rigorous: the estimate's σ)\n";
   if (run.methods[kRigorous].computed) {
     const MethodEstimate& m = run.methods[kRigorous];
-    o << "rigorous: sigma0 " << Fmt("%.3f", m.sigma0) << ", " << m.images_used << " images, "
-      << m.outliers.size() << " outliers, exposure jitter " << Fmt("%.4f", run.exposure_jitter_s)
-      << " s (" << run.jitter_source << ")\n";
+    o << "rigorous: sigma0 " << FormatNumber("%.3f", m.sigma0) << ", " << m.images_used
+      << " images, " << m.outliers.size() << " outliers, exposure jitter "
+      << FormatNumber("%.4f", run.exposure_jitter_s) << " s (" << run.jitter_source << ")\n";
     o << "observability: " << run.observability.message << "\n";
   }
   if (run.hotshoe.count > 0)
     o << "hot-shoe: " << run.hotshoe.count << " edges, mean delay "
-      << Fmt("%.5f", run.hotshoe.mean_delay_s) << " s (sd " << Fmt("%.5f", run.hotshoe.sd_delay_s)
-      << ", latency "
-      << (run.hotshoe.latency_known ? Fmt("%.5f", run.hotshoe.latency_s) : "unknown")
-      << "), rigorous - mean " << Fmt("%.5f", run.hotshoe.estimate_minus_mean_s) << " s\n";
+      << FormatNumber("%.5f", run.hotshoe.mean_delay_s) << " s (sd "
+      << FormatNumber("%.5f", run.hotshoe.sd_delay_s) << ", latency "
+      << (run.hotshoe.latency_known ? FormatNumber("%.5f", run.hotshoe.latency_s) : "unknown")
+      << "), rigorous - mean " << FormatNumber("%.5f", run.hotshoe.estimate_minus_mean_s) << " s\n";
   for (const auto& w : run.warnings) o << "warning: " << w << "\n";
   if (!run.left_out.empty()) o << "left out: " << run.left_out.size() << " images\n";
   return o.str();

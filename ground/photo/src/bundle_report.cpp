@@ -2,24 +2,14 @@
 #include "dgkit/photo/bundle_report.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "dgkit/common/format_number.hpp"
 #include "dgkit/common/json_text.hpp"
 
 namespace dgkit::photo {
-
-namespace {
-
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
-}  // namespace
 
 std::vector<EopOut> EopsWithSigmas(const BundleResult& b) {
   std::vector<EopOut> eo;
@@ -44,47 +34,49 @@ std::string BundleReportText(const BundleResult& b, const std::vector<ImageObser
   rep << "images " << b.eops.size() << ", points " << b.points.size() << ", observations "
       << b.observations << ", unknowns " << b.unknowns << ", redundancy " << b.redundancy
       << ", iterations " << b.iterations << "\n";
-  rep << "sigma0 " << Fmt("%.4f", b.sigma0) << " (unit weight), " << Fmt("%.4f", b.sigma0_px)
-      << " px\n";
+  rep << "sigma0 " << FormatNumber("%.4f", b.sigma0) << " (unit weight), "
+      << FormatNumber("%.4f", b.sigma0_px) << " px\n";
   rep << "outliers flagged " << b.outliers << " (|v|/sigma > " << opt.outlier_k << ")\n";
   rep << "solver: " << b.solver_report << "\n";
-  rep << "time: adjustment " << Fmt("%.2f", b.solve_s) << " s (of it initial values "
-      << Fmt("%.2f", b.init_s) << " s, " << b.init_refinements
+  rep << "time: adjustment " << FormatNumber("%.2f", b.solve_s) << " s (of it initial values "
+      << FormatNumber("%.2f", b.init_s) << " s, " << b.init_refinements
       << " adjustments of the oriented part while growing), covariances "
-      << Fmt("%.2f", b.covariance_s) << " s\n";
+      << FormatNumber("%.2f", b.covariance_s) << " s\n";
   rep << "phases: " << b.phases << "\n\n";
   rep << "camera";
   for (int q = 0; q < kNumCameraParams; ++q) {
     const auto p = static_cast<CameraParam>(q);
-    rep << " " << CameraParamName(p) << "=" << Fmt("%.9g", b.camera.Params()[q]);
-    if (b.camera_cov(q, q) > 0) rep << "±" << Fmt("%.3g", std::sqrt(b.camera_cov(q, q)));
+    rep << " " << CameraParamName(p) << "=" << FormatNumber("%.9g", b.camera.Params()[q]);
+    if (b.camera_cov(q, q) > 0) rep << "±" << FormatNumber("%.3g", std::sqrt(b.camera_cov(q, q)));
   }
   rep << "\n\nimage  n  rms_px  sd_X_m sd_Y_m sd_Z_m sd_omega_deg sd_phi_deg sd_kappa_deg\n";
   for (size_t i = 0; i < b.eops.size(); ++i) {
     rep << b.eops[i].eop.image_id << " " << b.eops[i].observations << " "
-        << Fmt("%.3f", b.eops[i].rms_px);
-    for (int k = 0; k < 3; ++k) rep << " " << Fmt("%.4f", eo[i].sd_C_m[k]);
-    for (int k = 0; k < 3; ++k) rep << " " << Fmt("%.5f", eo[i].sd_opk_rad[k] * 180.0 / M_PI);
+        << FormatNumber("%.3f", b.eops[i].rms_px);
+    for (int k = 0; k < 3; ++k) rep << " " << FormatNumber("%.4f", eo[i].sd_C_m[k]);
+    for (int k = 0; k < 3; ++k)
+      rep << " " << FormatNumber("%.5f", eo[i].sd_opk_rad[k] * 180.0 / M_PI);
     rep << "\n";
   }
   rep << "\nresiduals (measured - adjusted, px): image point v_col v_row |v|/sigma flag\n";
   for (const auto& rr : b.residuals) {
     const auto& o = obs[rr.observation];
-    rep << o.image_id << " " << o.point_id << " " << Fmt("%.3f", rr.v_px.x()) << " "
-        << Fmt("%.3f", rr.v_px.y()) << " " << Fmt("%.2f", rr.normalised)
+    rep << o.image_id << " " << o.point_id << " " << FormatNumber("%.3f", rr.v_px.x()) << " "
+        << FormatNumber("%.3f", rr.v_px.y()) << " " << FormatNumber("%.2f", rr.normalised)
         << (rr.outlier ? " OUTLIER" : "") << "\n";
   }
   rep << "\ncheck points: id dx_m dy_m dz_m rays sd_pred_x sd_pred_y sd_pred_z\n";
   for (const auto& c : b.check_points)
-    rep << c.id << " " << Fmt("%.4f", c.d_m.x()) << " " << Fmt("%.4f", c.d_m.y()) << " "
-        << Fmt("%.4f", c.d_m.z()) << " " << c.rays << " " << Fmt("%.4f", c.sd_pred_m.x()) << " "
-        << Fmt("%.4f", c.sd_pred_m.y()) << " " << Fmt("%.4f", c.sd_pred_m.z()) << "\n";
-  rep << "check RMS (3-D) " << Fmt("%.4f", b.check_rms_m) << " m, predicted "
-      << Fmt("%.4f", b.check_rms_predicted_m) << " m\n";
+    rep << c.id << " " << FormatNumber("%.4f", c.d_m.x()) << " " << FormatNumber("%.4f", c.d_m.y())
+        << " " << FormatNumber("%.4f", c.d_m.z()) << " " << c.rays << " "
+        << FormatNumber("%.4f", c.sd_pred_m.x()) << " " << FormatNumber("%.4f", c.sd_pred_m.y())
+        << " " << FormatNumber("%.4f", c.sd_pred_m.z()) << "\n";
+  rep << "check RMS (3-D) " << FormatNumber("%.4f", b.check_rms_m) << " m, predicted "
+      << FormatNumber("%.4f", b.check_rms_predicted_m) << " m\n";
   rep << "\nhigh correlations (|rho| > " << opt.high_correlation
       << "): " << b.high_correlations.size() << "\n";
   for (const auto& c : b.high_correlations)
-    rep << c.a << " ~ " << c.b << " " << Fmt("%.3f", c.rho) << "\n";
+    rep << c.a << " ~ " << c.b << " " << FormatNumber("%.3f", c.rho) << "\n";
   rep << "\nleft out: " << b.left_out.size() << "\n";
   for (const auto& l : b.left_out) rep << l.what << ": " << l.why << "\n";
 
