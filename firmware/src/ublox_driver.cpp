@@ -17,6 +17,7 @@ constexpr int kNakRetries = 1;      // a NAK: one more try
 // CFG-MSGOUT-UBX_TIM_TP_UART1 / _USB (ZED-F9P interface description; the UART1 / USB keys of a
 // message are 1 and 3 above its I2C key, as for every key in common's ubx::cfg_key).
 constexpr uint32_t kMsgoutUbxTimTpUart1 = 0x2091017E;
+constexpr uint32_t kMsgoutUbxTimTpUart2 = 0x2091017F;
 constexpr uint32_t kMsgoutUbxTimTpUsb = 0x20910180;
 
 std::string Seconds(int64_t ns) {
@@ -125,9 +126,26 @@ std::vector<UbloxDriver::Command> UbloxDriver::Commands() const {
   }
   // u-blox 9: the configuration database through CFG-VALSET (RAM layer).
   namespace k = ubx::cfg_key;
+  // The keys of the port the host is on (docs/ubx.md, "u-blox 9 configuration keys").
+  struct PortKeys {
+    uint32_t rawx, sfrbx, nav_pvt, tim_tp, tim_tm2;
+  };
+  const bool uart2 = options_.port == GnssPort::kUart2;
+  const PortKeys keys =
+      usb     ? PortKeys{k::kMsgoutUbxRxmRawxUsb, k::kMsgoutUbxRxmSfrbxUsb, k::kMsgoutUbxNavPvtUsb,
+                     kMsgoutUbxTimTpUsb, k::kMsgoutUbxTimTm2Usb}
+      : uart2 ? PortKeys{k::kMsgoutUbxRxmRawxUart2, k::kMsgoutUbxRxmSfrbxUart2,
+                         k::kMsgoutUbxNavPvtUart2, kMsgoutUbxTimTpUart2, k::kMsgoutUbxTimTm2Uart2}
+              : PortKeys{k::kMsgoutUbxRxmRawxUart1, k::kMsgoutUbxRxmSfrbxUart1,
+                         k::kMsgoutUbxNavPvtUart1, kMsgoutUbxTimTpUart1, k::kMsgoutUbxTimTm2Uart1};
   std::vector<ubx::CfgItem> port;
   if (usb) {
     port = {{k::kUsbOutprotUbx, 1}, {k::kUsbOutprotNmea, 0}};
+  } else if (uart2) {
+    port = {{k::kUart2Baudrate, options_.baud},
+            {k::kUart2InprotUbx, 1},
+            {k::kUart2OutprotUbx, 1},
+            {k::kUart2OutprotNmea, 0}};
   } else {
     port = {{k::kUart1Baudrate, options_.baud},
             {k::kUart1InprotUbx, 1},
@@ -140,17 +158,12 @@ std::vector<UbloxDriver::Command> UbloxDriver::Commands() const {
                     ubx::kCfgValset.id, baud, false});
   };
   valset(usb ? std::string("CFG-VALSET USB port")
-             : "CFG-VALSET UART1 port " + std::to_string(options_.baud),
+             : std::string("CFG-VALSET ") + PortName(options_.port) + " port " +
+                   std::to_string(options_.baud),
          port, usb ? 0 : options_.baud);
   const std::vector<ubx::CfgItem> rate = {
-      {k::kRateMeas, rate_ms},
-      {k::kRateNav, 1},
-      {k::kRateTimeref, 1},
-      {usb ? k::kMsgoutUbxRxmRawxUsb : k::kMsgoutUbxRxmRawxUart1, 1},
-      {usb ? k::kMsgoutUbxRxmSfrbxUsb : k::kMsgoutUbxRxmSfrbxUart1, 1},
-      {usb ? k::kMsgoutUbxNavPvtUsb : k::kMsgoutUbxNavPvtUart1, 1},
-      {usb ? kMsgoutUbxTimTpUsb : kMsgoutUbxTimTpUart1, 1},
-      {usb ? k::kMsgoutUbxTimTm2Usb : k::kMsgoutUbxTimTm2Uart1, 1}};
+      {k::kRateMeas, rate_ms}, {k::kRateNav, 1},  {k::kRateTimeref, 1}, {keys.rawx, 1},
+      {keys.sfrbx, 1},         {keys.nav_pvt, 1}, {keys.tim_tp, 1},     {keys.tim_tm2, 1}};
   valset("CFG-VALSET rate " + std::to_string(rate_ms) +
              " ms, RXM-RAWX RXM-SFRBX NAV-PVT TIM-TP TIM-TM2",
          rate, 0);
@@ -163,9 +176,6 @@ Status UbloxDriver::Configure(hal::Clock* clock) {
   line_baud_ = 0;
   Status st = SetLineBaud(configure ? options_.initial_baud : options_.baud);
   if (!st.ok()) st = Status::Error(Device() + ": " + st.message());
-  if (st.ok() && options_.model == GnssModel::kUblox9 && options_.port == GnssPort::kUart2) {
-    st = Status::Error(Device() + ": port UART2 is not supported with ublox9 (use uart1 or usb)");
-  }
   if (st.ok() && configure) {
     st = RunConfiguration(Phase::kConfigure, nullptr);
   } else if (st.ok()) {

@@ -37,6 +37,34 @@ constexpr MsgoutKey kMsgoutKeys[] = {
     {0x2091017E, 0x0D, 0x01},  // CFG-MSGOUT-UBX_TIM_TP_UART1 (ZED-F9P interface description)
 };
 
+// The port keys of CFG-VALSET, transcribed for the emulator from u-blox F9 HPG 1.32 Interface
+// Description UBX-22008968 R01 sections 6.9.31-6.9.38 (independently of the driver's
+// common/ubx_messages.hpp, so that a wrong key in either shows up in the tests).
+struct PortCfgKeys {
+  uint8_t port_id;
+  uint32_t baudrate;  // 0: the port has no baud rate (USB)
+  uint32_t outprot_ubx, outprot_nmea;
+};
+constexpr PortCfgKeys kPortCfgKeys[] = {
+    {1, 0x40520001, 0x10740001, 0x10740002},  // CFG-UART1-BAUDRATE, CFG-UART1OUTPROT-UBX/NMEA
+    {2, 0x40530001, 0x10760001, 0x10760002},  // CFG-UART2-BAUDRATE, CFG-UART2OUTPROT-UBX/NMEA
+    {3, 0, 0x10780001, 0x10780002},           // CFG-USBOUTPROT-UBX/NMEA
+};
+
+const PortCfgKeys* PortKeysOf(uint8_t port_id) {
+  for (const PortCfgKeys& k : kPortCfgKeys) {
+    if (k.port_id == port_id) return &k;
+  }
+  return nullptr;
+}
+
+bool IsBaudKey(uint32_t key) {
+  for (const PortCfgKeys& k : kPortCfgKeys) {
+    if (k.baudrate != 0 && k.baudrate == key) return true;
+  }
+  return false;
+}
+
 bool ReadWholeFile(const std::string& path, std::vector<uint8_t>* out) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
@@ -429,9 +457,7 @@ bool UbloxEmulator::ApplyCfg(uint8_t id, std::span<const uint8_t> p, MonoTime an
         for (const MsgoutKey& m : kMsgoutKeys) {
           if (key == m.uart1_key + port_offset && v != 0 && Unsupported(m.cls, m.id)) return false;
         }
-        if (key == ubx::cfg_key::kUart1Baudrate && !IsSupportedBaud(static_cast<uint32_t>(v))) {
-          return false;
-        }
+        if (IsBaudKey(key) && !IsSupportedBaud(static_cast<uint32_t>(v))) return false;
         if (key == ubx::cfg_key::kRateMeas && v < 25) return false;
       }
       for (const auto& [key, v] : items) {
@@ -439,9 +465,17 @@ bool UbloxEmulator::ApplyCfg(uint8_t id, std::span<const uint8_t> p, MonoTime an
         if (key == ubx::cfg_key::kRateMeas) config_.meas_rate_ms = static_cast<uint16_t>(v);
         if (key == ubx::cfg_key::kRateNav) config_.nav_rate = static_cast<uint16_t>(v);
         if (key == ubx::cfg_key::kRateTimeref) config_.time_ref = static_cast<uint16_t>(v);
-        if (key == ubx::cfg_key::kUart1Baudrate && my_port == ubx::kPortUart1 &&
-            v != config_.baud) {
-          ScheduleBaud(static_cast<uint32_t>(v), answer_at);
+        if (const PortCfgKeys* mine = PortKeysOf(my_port); mine != nullptr) {
+          if (key == mine->baudrate && v != config_.baud) {
+            ScheduleBaud(static_cast<uint32_t>(v), answer_at);
+          }
+          const uint16_t bit = key == mine->outprot_ubx    ? ubx::kProtoUbx
+                               : key == mine->outprot_nmea ? ubx::kProtoNmea
+                                                           : 0;
+          if (bit != 0) {
+            config_.out_proto_mask = static_cast<uint16_t>(v != 0 ? config_.out_proto_mask | bit
+                                                                  : config_.out_proto_mask & ~bit);
+          }
         }
         for (const MsgoutKey& m : kMsgoutKeys) {
           if (key == m.uart1_key + port_offset) {

@@ -215,16 +215,41 @@ TEST(UbloxDriverSim, Ublox9IsConfiguredThroughValset) {
     EXPECT_EQ(c.message_rate(m.cls, m.id), 1) << ubx::MessageName(m.cls, m.id);
   }
   EXPECT_EQ(r.metadata["hw_version"], "00190000");
-  // UART2 has no verified keys here: refused before anything is sent.
-  VirtualClock clock2(kStart);
-  SimUbloxDevice dev2(&clock2, UbloxEmulatorOptions::UbloxF9(), "/dev/ttyS2");
+}
+
+TEST(UbloxDriverSim, Ublox9OnUart2UsesTheUart2Keys) {
+  // A ZED-F9P wired on UART2: the port keys and the message outputs of UART2 (u-blox F9 HPG 1.32
+  // interface description, CFG-UART2 / CFG-UART2OUTPROT / CFG-MSGOUT), not those of UART1.
+  VirtualClock clock(kStart);
+  UbloxEmulatorOptions e = UbloxEmulatorOptions::UbloxF9();
+  e.port_id = ubx::kPortUart2;
+  SimUbloxDevice dev(&clock, e, "/dev/ttyS2");
+  UbloxDriverOptions o;
+  o.model = GnssModel::kUblox9;
   o.port = GnssPort::kUart2;
-  TempDir dir2;
-  const DriverRun r2 = RunSimDriver(clock2, dev2.stream(), o, dir2.str());
-  ASSERT_FALSE(r2.configure.ok());
-  EXPECT_EQ(r2.configure.message(),
-            "gnss (/dev/ttyS2): port UART2 is not supported with ublox9 (use uart1 or usb)");
-  EXPECT_TRUE(dev2.emulator().events().empty());
+  o.baud = 230400;
+  TempDir dir;
+  const DriverRun r = RunSimDriver(clock, dev.stream(), o, dir.str());
+  ASSERT_TRUE(r.configure.ok()) << r.configure.message();
+  EXPECT_EQ(Trace(dev.emulator().events()),
+            (std::vector<std::string>{"CFG-VALSET ACK", "MON-VER ANSWER", "CFG-VALSET ACK"}));
+  const hal::UbloxEmulatorConfig c = dev.emulator().config();
+  EXPECT_EQ(c.baud, 230400u);
+  EXPECT_EQ(dev.stream()->baud(), 230400u);
+  EXPECT_EQ(c.out_proto_mask, ubx::kProtoUbx);  // NMEA off, UBX on, on UART2
+  // The documented key IDs, as bytes on the wire would carry them.
+  EXPECT_EQ(c.valset.at(0x40530001), 230400u);  // CFG-UART2-BAUDRATE
+  EXPECT_EQ(c.valset.at(0x10750001), 1u);       // CFG-UART2INPROT-UBX
+  EXPECT_EQ(c.valset.at(0x10760001), 1u);       // CFG-UART2OUTPROT-UBX
+  EXPECT_EQ(c.valset.at(0x10760002), 0u);       // CFG-UART2OUTPROT-NMEA
+  for (uint32_t key : {0x209102A6u, 0x20910233u, 0x20910008u, 0x2091017Fu, 0x2091017Au}) {
+    EXPECT_EQ(c.valset.at(key), 1u) << std::hex << key;  // RAWX SFRBX NAV-PVT TIM-TP TIM-TM2
+  }
+  EXPECT_EQ(c.valset.count(0x40520001), 0u);  // nothing of UART1 touched
+  EXPECT_EQ(c.valset.count(0x209102A5), 0u);
+  for (ubx::MsgId m : {ubx::kRxmRawx, ubx::kRxmSfrbx, ubx::kNavPvt, ubx::kTimTp, ubx::kTimTm2}) {
+    EXPECT_EQ(c.message_rate(m.cls, m.id), 1) << ubx::MessageName(m.cls, m.id);
+  }
 }
 
 TEST(UbloxDriverSim, ConfigureFalseOnlyPollsMonVerAndSilenceIsNotFatal) {

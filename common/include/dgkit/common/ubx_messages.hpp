@@ -249,7 +249,10 @@ std::vector<uint8_t> EncodeCfgRate(uint16_t meas_rate_ms, uint16_t nav_rate, uin
 inline constexpr uint8_t kLayerRam = 0x01, kLayerBbr = 0x02, kLayerFlash = 0x04;
 
 // Configuration key IDs, from pyubx2 src/pyubx2/ubxtypes_configdb.py (which transcribes the
-// u-blox ZED-F9P interface description's configuration database).
+// u-blox ZED-F9P interface description's configuration database). The UART2 keys were checked
+// against u-blox F9 HPG 1.32 Interface Description UBX-22008968 R01, section 6.9.34-6.9.36
+// (CFG-UART2, CFG-UART2INPROT, CFG-UART2OUTPROT, pp. 271-273) and its CFG-MSGOUT group (
+// every message has five keys in the order I2C, UART1, UART2, USB, SPI); docs/ubx.md.
 namespace cfg_key {
 inline constexpr uint32_t kRateMeas = 0x30210001;                // CFG-RATE-MEAS U2 ms
 inline constexpr uint32_t kRateNav = 0x30210002;                 // CFG-RATE-NAV U2 cycles
@@ -258,15 +261,23 @@ inline constexpr uint32_t kUart1Baudrate = 0x40520001;           // CFG-UART1-BA
 inline constexpr uint32_t kUart1InprotUbx = 0x10730001;          // CFG-UART1INPROT-UBX L
 inline constexpr uint32_t kUart1OutprotUbx = 0x10740001;         // CFG-UART1OUTPROT-UBX L
 inline constexpr uint32_t kUart1OutprotNmea = 0x10740002;        // CFG-UART1OUTPROT-NMEA L
+inline constexpr uint32_t kUart2Baudrate = 0x40530001;           // CFG-UART2-BAUDRATE U4
+inline constexpr uint32_t kUart2InprotUbx = 0x10750001;          // CFG-UART2INPROT-UBX L
+inline constexpr uint32_t kUart2OutprotUbx = 0x10760001;         // CFG-UART2OUTPROT-UBX L
+inline constexpr uint32_t kUart2OutprotNmea = 0x10760002;        // CFG-UART2OUTPROT-NMEA L
 inline constexpr uint32_t kUsbOutprotUbx = 0x10780001;           // CFG-USBOUTPROT-UBX L
 inline constexpr uint32_t kUsbOutprotNmea = 0x10780002;          // CFG-USBOUTPROT-NMEA L
 inline constexpr uint32_t kMsgoutUbxRxmRawxUart1 = 0x209102A5;   // U1
+inline constexpr uint32_t kMsgoutUbxRxmRawxUart2 = 0x209102A6;   // U1
 inline constexpr uint32_t kMsgoutUbxRxmRawxUsb = 0x209102A7;     // U1
 inline constexpr uint32_t kMsgoutUbxRxmSfrbxUart1 = 0x20910232;  // U1
+inline constexpr uint32_t kMsgoutUbxRxmSfrbxUart2 = 0x20910233;  // U1
 inline constexpr uint32_t kMsgoutUbxRxmSfrbxUsb = 0x20910234;    // U1
 inline constexpr uint32_t kMsgoutUbxNavPvtUart1 = 0x20910007;    // U1
+inline constexpr uint32_t kMsgoutUbxNavPvtUart2 = 0x20910008;    // U1
 inline constexpr uint32_t kMsgoutUbxNavPvtUsb = 0x20910009;      // U1
 inline constexpr uint32_t kMsgoutUbxTimTm2Uart1 = 0x20910179;    // U1
+inline constexpr uint32_t kMsgoutUbxTimTm2Uart2 = 0x2091017A;    // U1
 inline constexpr uint32_t kMsgoutUbxTimTm2Usb = 0x2091017B;      // U1
 }  // namespace cfg_key
 
