@@ -1,6 +1,6 @@
 # firmware/: dglogd, the onboard logger (issue 4). Uses common and hal only.
 add_library(dgkit_firmware STATIC src/adis16488_driver.cpp src/config.cpp src/devices.cpp
-                                  src/pipeline.cpp src/replay.cpp src/run.cpp
+                                  src/pipeline.cpp src/replay.cpp src/replay_faults.cpp src/run.cpp
                                   src/time_sync.cpp src/gpio_driver.cpp
                                   src/ublox_driver.cpp src/status_socket.cpp src/sd_notify.cpp
                                   src/serial_imu_driver.cpp)

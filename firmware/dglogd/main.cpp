@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -21,6 +22,7 @@
 #include "dgkit/firmware/config.hpp"
 #include "dgkit/firmware/devices.hpp"
 #include "dgkit/firmware/replay.hpp"
+#include "dgkit/firmware/replay_faults.hpp"
 #include "dgkit/firmware/run.hpp"
 #include "dgkit/firmware/sd_notify.hpp"
 #include "dgkit/firmware/status_socket.hpp"
@@ -38,26 +40,39 @@ constexpr int kExitUsage = 2;
 void Usage(FILE* to) {
   std::fputs(
       "usage: dglogd --config FILE          log from the devices the configuration names\n"
-      "       dglogd --replay DIR --out LOG_DIR [--speed max|N [--progress FILE]]\n"
+      "       dglogd --replay DIR --out LOG_DIR [--speed max|N [--progress FILE]] [--faults FILE]\n"
       "                                     replay a dgsim output or a log on the simulated HAL\n"
+      "                                     (--faults: device faults on a schedule, "
+      "docs/dglogd.md)\n"
       "       dglogd --check-config FILE    validate a configuration without touching devices\n"
       "       dglogd --version\n",
       to);
 }
 
 std::atomic<bool> g_stop{false};
+std::atomic<uint32_t> g_hups{0};
 
-// SIGTERM/SIGINT are blocked in every thread and taken by this one, which sets the stop flag.
+// SIGTERM/SIGINT/SIGHUP are blocked in every thread and taken by this one. SIGTERM and SIGINT set
+// the stop flag; SIGHUP (whose default action would kill the daemon) is counted, and the writer
+// notes each one in the log: dglogd does not reload its configuration (docs/dglogd.md, "Signals").
 void StartSignalThread() {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   std::thread([set] {
-    int sig = 0;
-    sigwait(&set, &sig);
-    g_stop.store(true, std::memory_order_release);
+    for (;;) {
+      int sig = 0;
+      if (sigwait(&set, &sig) != 0) continue;
+      if (sig == SIGHUP) {
+        g_hups.fetch_add(1, std::memory_order_acq_rel);
+        continue;
+      }
+      g_stop.store(true, std::memory_order_release);
+      return;
+    }
   }).detach();
 }
 
@@ -68,6 +83,8 @@ fw::PipelineOptions PipelineFromConfig(const fw::DaemonConfig& c, const std::str
   o.writer.max_segment_bytes = static_cast<uint64_t>(c.logger.segment_max_mb) << 20;
   o.writer.max_segment_duration_ns = c.logger.segment_max_s * 1'000'000'000;
   o.min_free_bytes = static_cast<uint64_t>(c.logger.min_free_mb) << 20;
+  o.warn_free_bytes = static_cast<uint64_t>(c.logger.warn_free_mb) << 20;
+  o.hup_count = &g_hups;
   for (const fw::GpioConfig& g : c.gpio) {
     if (g.role == fw::GpioRole::kPps) o.pps_source = g.source;
   }
@@ -202,13 +219,24 @@ int RunConfig(const std::string& path) {
 }
 
 int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed,
-              const std::string& progress_path) {
+              const std::string& progress_path, const std::string& faults_path) {
   const auto wall0 = std::chrono::steady_clock::now();
+  std::vector<fw::ReplayFault> faults;
+  if (!faults_path.empty()) {
+    auto f = fw::LoadReplayFaults(faults_path);
+    if (!f.ok()) {
+      std::fprintf(stderr, "dglogd: %s\n", f.status().message().c_str());
+      return kExitBadInput;
+    }
+    faults = std::move(*f);
+  }
   auto input = fw::LoadReplayInput(in_dir);
   if (!input.ok()) {
     std::fprintf(stderr, "dglogd: %s\n", input.status().message().c_str());
     return kExitBadInput;
   }
+  const dgkit::MonoTime fault_origin = fw::ReplayFaultOrigin(*input);
+  const std::vector<uint64_t> pps_removed = fw::ApplyInputFaults(faults, &*input);
   StartSignalThread();
   const fw::DaemonConfig config = fw::ReplayConfig(*input, out_dir);
   dgkit::hal::VirtualClock clock(input->start);
@@ -217,6 +245,44 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   if (!devices.ok()) {
     std::fprintf(stderr, "dglogd: %s\n", devices.status().message().c_str());
     return kExitBadInput;
+  }
+  // Faults on the simulated devices (docs/dglogd.md, "Replay faults").
+  nlohmann::json fault_meta = nlohmann::json::array();
+  std::vector<std::pair<int64_t, int64_t>> disk_low;  // [from, to) ns
+  uint64_t disk_low_bytes = 0;
+  for (size_t i = 0; i < faults.size(); ++i) {
+    const fw::ReplayFault& f = faults[i];
+    auto* gnss = dynamic_cast<dgkit::hal::SimByteStream*>(devices->gnss);
+    const bool on_gnss = f.kind == fw::ReplayFault::Kind::kGnssUnplug ||
+                         f.kind == fw::ReplayFault::Kind::kGnssGarbage;
+    if (on_gnss && gnss == nullptr) {
+      std::fprintf(stderr, "dglogd: %s:%d: %s: the input has no u-blox stream\n",
+                   faults_path.c_str(), f.line, fw::ReplayFaultName(f.kind));
+      return kExitBadInput;
+    }
+    nlohmann::json j = {{"kind", fw::ReplayFaultName(f.kind)},
+                        {"from_mono_ns", f.from(fault_origin).ns}};
+    switch (f.kind) {
+      case fw::ReplayFault::Kind::kGnssUnplug:
+        gnss->Unplug(f.from(fault_origin), f.to(fault_origin));
+        j["to_mono_ns"] = f.to(fault_origin).ns;
+        break;
+      case fw::ReplayFault::Kind::kGnssGarbage:
+        gnss->Inject(f.from(fault_origin), fw::GarbageBytes(f.bytes, f.seed));
+        j["bytes"] = f.bytes;
+        break;
+      case fw::ReplayFault::Kind::kPpsLost:
+        j["to_mono_ns"] = f.to(fault_origin).ns;
+        j["pps_edges_removed"] = pps_removed[i];
+        break;
+      case fw::ReplayFault::Kind::kDiskLow:
+        disk_low.emplace_back(f.from(fault_origin).ns, f.to(fault_origin).ns);
+        disk_low_bytes = f.free_mb << 20;
+        j["to_mono_ns"] = f.to(fault_origin).ns;
+        j["free_mb"] = f.free_mb;
+        break;
+    }
+    fault_meta.push_back(std::move(j));
   }
   auto drivers = fw::BuildDrivers(config, *devices);
   if (!drivers.ok()) {
@@ -237,6 +303,22 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   run.pipeline.writer.sync = false;
   run.metadata = BaseMetadata(config);
   run.metadata["replay"] = {{"from", in_dir}, {"origin", input->origin}};
+  if (!faults.empty()) {
+    run.metadata["replay"]["faults"] = fault_meta;
+    run.metadata["replay"]["faults_file"] = faults_path;
+  }
+  if (!disk_low.empty()) {
+    // The free space the log directory reports: statvfs, or the fault's figure in its window.
+    run.pipeline.free_bytes = [&clock, disk_low, disk_low_bytes](const std::string& dir) {
+      const int64_t now = clock.Now().ns;
+      for (const auto& [a, b] : disk_low) {
+        if (now >= a && now < b) return disk_low_bytes;
+      }
+      struct statvfs v {};
+      if (statvfs(dir.c_str(), &v) != 0) return uint64_t{0};
+      return static_cast<uint64_t>(v.f_bavail) * v.f_frsize;
+    };
+  }
 
   // --progress FILE (paced only): the virtual time, 8 bytes little-endian ns, for fault tests.
   int progress_fd = -1;
@@ -308,7 +390,7 @@ int main(int argc, char** argv) {
   }
   if (args.size() == 2 && args[0] == "--config") return RunConfig(args[1]);
   if (!args.empty() && args[0] == "--replay") {
-    std::string in, out, progress;
+    std::string in, out, progress, faults;
     double speed = 0;  // max
     bool ok = args.size() >= 2;
     if (ok) in = args[1];
@@ -319,6 +401,8 @@ int main(int argc, char** argv) {
         out = args[i + 1];
       } else if (args[i] == "--progress") {
         progress = args[i + 1];
+      } else if (args[i] == "--faults") {
+        faults = args[i + 1];
       } else if (args[i] == "--speed") {
         if (args[i + 1] != "max") {
           char* endp = nullptr;
@@ -334,7 +418,7 @@ int main(int argc, char** argv) {
       }
     }
     if (ok && !out.empty() && (progress.empty() || speed > 0)) {
-      return RunReplay(in, out, speed, progress);
+      return RunReplay(in, out, speed, progress, faults);
     }
     std::fputs("dglogd: --replay needs DIR and --out LOG_DIR\n", stderr);
     Usage(stderr);

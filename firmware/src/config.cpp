@@ -179,6 +179,11 @@ DaemonConfig Parse(const toml::table& root_table, const std::string& path) {
       t.Reject(logger->get("segment_max_s"), "segment_max_s", "must be 0 (off) or at least 10");
     }
     l.min_free_mb = t.Int("min_free_mb", 0, 1'000'000).value_or(l.min_free_mb);
+    l.warn_free_mb = t.Int("warn_free_mb", 0, 1'000'000).value_or(l.warn_free_mb);
+    if (l.warn_free_mb != 0 && l.warn_free_mb <= l.min_free_mb) {
+      t.Reject(logger->get("warn_free_mb"), "warn_free_mb",
+               "must be 0 (off) or above min_free_mb (" + std::to_string(l.min_free_mb) + ")");
+    }
     l.status_socket = t.String("status_socket").value_or(l.status_socket);
     l.check_devices = t.Bool("check_devices").value_or(true);
     t.Finish();
@@ -329,6 +334,7 @@ std::string ConfigToJson(const DaemonConfig& c) {
                  {"segment_max_mb", l.segment_max_mb},
                  {"segment_max_s", l.segment_max_s},
                  {"min_free_mb", l.min_free_mb},
+                 {"warn_free_mb", l.warn_free_mb},
                  {"status_socket", l.status_socket},
                  {"check_devices", l.check_devices}};
   if (c.imu) {

@@ -266,8 +266,31 @@ void Pipeline::WriteStatus(MonoTime now) {
 }
 
 void Pipeline::CheckDisk() {
+  if (options_.hup_count != nullptr) {
+    const uint32_t hups = options_.hup_count->load(std::memory_order_acquire);
+    for (; hups_seen_ != hups; ++hups_seen_) {
+      Note(clock_->Now(),
+           "SIGHUP: dglogd does not reload its configuration; restart it "
+           "to apply a new one (logging goes on unchanged)");
+    }
+  }
+  if (options_.min_free_bytes == 0 && options_.warn_free_bytes == 0) return;
+  const std::string& dir = options_.writer.directory;
+  disk_free_ = options_.free_bytes ? options_.free_bytes(dir) : FreeBytes(dir);
+  if (options_.warn_free_bytes != 0) {
+    if (!disk_warned_ && disk_free_ < options_.warn_free_bytes) {
+      disk_warned_ = true;
+      Note(clock_->Now(), dir + ": disk nearly full: " + std::to_string(disk_free_ >> 20) +
+                              " MiB free, below the " +
+                              std::to_string(options_.warn_free_bytes >> 20) +
+                              " MiB warning level");
+    } else if (disk_warned_ && disk_free_ >= options_.warn_free_bytes) {
+      disk_warned_ = false;
+      Note(clock_->Now(),
+           dir + ": disk space back to " + std::to_string(disk_free_ >> 20) + " MiB free");
+    }
+  }
   if (options_.min_free_bytes == 0) return;
-  disk_free_ = FreeBytes(options_.writer.directory);
   if (!failed_ && disk_free_ < options_.min_free_bytes) {
     (void)writer_.Sync();
     failed_ = true;

@@ -19,6 +19,7 @@ struct LoggerConfig {
   int64_t segment_max_mb = 256;
   int64_t segment_max_s = 600;
   int64_t min_free_mb = 200;
+  int64_t warn_free_mb = 1024;  // a note when the free space falls below this (0: never)
   std::string status_socket = "/run/dglogd/status.sock";
   bool check_devices = true;
 };

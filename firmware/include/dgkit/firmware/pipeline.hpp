@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -67,6 +68,14 @@ struct PipelineOptions {
   // Replay: long, so that virtual time moves in few steps (the rings hold that long).
   int64_t writer_idle_ns = 2'000'000;
   uint64_t min_free_bytes = 200ull << 20;  // stop writing below this (0: never check)
+  // Below this (and above min_free_bytes) a note says the disk is nearly full, once per fall
+  // below it; writing goes on (0: no warning).
+  uint64_t warn_free_bytes = 1ull << 30;
+  // The free bytes of the log directory; empty: statvfs. Replay fault injection replaces it.
+  std::function<uint64_t(const std::string& dir)> free_bytes;
+  // Incremented by the daemon's signal thread on SIGHUP; the writer writes a note for each
+  // (dglogd does not reload its configuration: docs/dglogd.md, "Signals"). Null: none.
+  const std::atomic<uint32_t>* hup_count = nullptr;
   // Sources whose records feed the live time sync (0 = none).
   uint16_t pps_source = 0;
   uint16_t gnss_source = 0;
@@ -142,6 +151,8 @@ class Pipeline {
   bool have_status_time_ = false;
   uint64_t dropped_after_stop_ = 0;
   uint64_t disk_free_ = 0;
+  bool disk_warned_ = false;
+  uint32_t hups_seen_ = 0;
   mutable std::mutex status_mu_;
   PipelineStatus status_;
   std::mutex notes_mu_;
