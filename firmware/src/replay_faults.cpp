@@ -139,11 +139,21 @@ std::vector<uint64_t> ApplyInputFaults(const std::vector<ReplayFault>& faults, R
     const int64_t a = f.from(origin).ns, b = f.to(origin).ns;
     for (ReplayLine& l : input->lines) {
       if (l.role != "pps") continue;
-      const size_t before = l.events.size();
-      std::erase_if(l.events, [&](const hal::EdgeEvent& e) {
-        return e.kernel_time.ns >= a && e.kernel_time.ns < b;
-      });
-      removed[i] += before - l.events.size();
+      // The line simply has no edges in the window: the later edges' per-line sequence numbers
+      // go on without a gap, as the kernel's would (a gap would read as edges lost in its FIFO).
+      uint64_t gone = 0;
+      std::vector<hal::EdgeEvent> kept;
+      kept.reserve(l.events.size());
+      for (hal::EdgeEvent e : l.events) {
+        if (e.kernel_time.ns >= a && e.kernel_time.ns < b) {
+          ++gone;
+          continue;
+        }
+        if (e.sequence > gone) e.sequence -= gone;
+        kept.push_back(e);
+      }
+      l.events = std::move(kept);
+      removed[i] += gone;
     }
   }
   return removed;

@@ -27,3 +27,8 @@ add_dependencies(dglogd_run_test dglogd)
 dgkit_add_test(NAME firmware_serial_imu_replay_test SOURCES firmware/serial_imu_replay_test.cpp
                LIBS dgkit::hal LABELS integration)
 add_dependencies(firmware_serial_imu_replay_test dglogd dgsim)
+# dglogd --replay --faults: every fault of a schedule in the log, nothing lost outside the
+# windows, bad schedules refused, SIGHUP noted (issue 14, the soak's fault injection).
+dgkit_add_test(NAME firmware_replay_faults_test SOURCES firmware/replay_faults_test.cpp
+               LIBS dgkit::firmware LABELS integration)
+add_dependencies(firmware_replay_faults_test dglogd dgsim)
