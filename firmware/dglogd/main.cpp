@@ -129,12 +129,12 @@ int Finish(const dgkit::Result<fw::RunResult>& r, const char* what) {
 }
 
 int RunConfig(const std::string& path) {
+  StartSignalThread();  // first: a SIGHUP while the config loads must not kill the daemon
   auto config = fw::LoadConfig(path);
   if (!config.ok()) {
     std::fprintf(stderr, "dglogd: %s\n", config.message().c_str());
     return kExitBadInput;
   }
-  StartSignalThread();
   auto devices = fw::OpenRealDevices(*config);
   if (!devices.ok()) {
     std::fprintf(stderr, "dglogd: %s\n", devices.status().message().c_str());
@@ -221,6 +221,7 @@ int RunConfig(const std::string& path) {
 int RunReplay(const std::string& in_dir, const std::string& out_dir, double speed,
               const std::string& progress_path, const std::string& faults_path) {
   const auto wall0 = std::chrono::steady_clock::now();
+  StartSignalThread();  // first: a SIGHUP while the input loads must not kill the replay
   std::vector<fw::ReplayFault> faults;
   if (!faults_path.empty()) {
     auto f = fw::LoadReplayFaults(faults_path);
@@ -237,7 +238,6 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   }
   const dgkit::MonoTime fault_origin = fw::ReplayFaultOrigin(*input);
   const std::vector<uint64_t> pps_removed = fw::ApplyInputFaults(faults, &*input);
-  StartSignalThread();
   const fw::DaemonConfig config = fw::ReplayConfig(*input, out_dir);
   dgkit::hal::VirtualClock clock(input->start);
   const dgkit::MonoTime start = input->start, end = input->end;

@@ -195,6 +195,7 @@ std::vector<Param> Schema(Scenario& s) {
   D("photo.mismatch_max_px", &s.photo.mismatch_max_px, 0, 10000);
   D("output.antenna_rate_hz", &s.output.antenna_rate_hz, 0.1, 100);
   I("output.trajectory_decimation", &s.output.trajectory_decimation, 1, 100000);
+  B("output.imu_csv", &s.output.imu_csv);
   return p;
 }
 

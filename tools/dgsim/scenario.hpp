@@ -227,6 +227,7 @@ struct PhotoParams {
 struct OutputParams {
   double antenna_rate_hz = 10.0;      // antenna.csv at GPS-time multiples of 1/rate
   int64_t trajectory_decimation = 1;  // trajectory.csv: every n-th IMU sample (1 = every one)
+  bool imu_csv = true;  // devices/imu_*.csv (the SI samples); false for very long flights
 };
 
 struct Scenario {

@@ -132,9 +132,11 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
   DGSIM_TRY(bias.Open(tdir + "imu_bias.csv",
                       "t_gps_s,bg_x_rps,bg_y_rps,bg_z_rps,ba_x_mps2,ba_y_mps2,ba_z_mps2"));
   const bool adis = imu.is_adis();
-  DGSIM_TRY(dev.Open(ddir + (adis ? "imu_adis16488.csv" : "imu_mmqg.csv"),
-                     "seq,w_x_rps,w_y_rps,w_z_rps,f_x_mps2,f_y_mps2,f_z_mps2,dtheta_x_rad,"
-                     "dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps"));
+  const bool imu_csv = s.output.imu_csv;
+  if (imu_csv)
+    DGSIM_TRY(dev.Open(ddir + (adis ? "imu_adis16488.csv" : "imu_mmqg.csv"),
+                       "seq,w_x_rps,w_y_rps,w_z_rps,f_x_mps2,f_y_mps2,f_z_mps2,dtheta_x_rad,"
+                       "dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps"));
   std::vector<uint8_t> adis_bin, serial_bin;
   // MMQ-G: frames of the table-driven serial layout (docs/imu-codecs.md section 2), sent after
   // each sample instant; their arrival on the logger clock (chunks) is the sample's timing.
@@ -188,12 +190,14 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       traj.EndRow();
     }
 
-    dev.Int(k + 1);
-    for (int i = 0; i < 3; ++i) dev.Num(smp.w_meas[i]);
-    for (int i = 0; i < 3; ++i) dev.Num(smp.f_meas[i]);
-    for (int i = 0; i < 3; ++i) dev.Num(smp.dtheta_meas[i]);
-    for (int i = 0; i < 3; ++i) dev.Num(smp.dv_meas[i]);
-    dev.EndRow();
+    if (imu_csv) {
+      dev.Int(k + 1);
+      for (int i = 0; i < 3; ++i) dev.Num(smp.w_meas[i]);
+      for (int i = 0; i < 3; ++i) dev.Num(smp.f_meas[i]);
+      for (int i = 0; i < 3; ++i) dev.Num(smp.dtheta_meas[i]);
+      for (int i = 0; i < 3; ++i) dev.Num(smp.dv_meas[i]);
+      dev.EndRow();
+    }
     if (adis) {
       dgkit::adis16488::Adis16488Sample a;
       a.seq_cnt = static_cast<uint16_t>((k + 1) & 0xFFFF);
@@ -235,7 +239,7 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
     ++sum.imu_samples;
   }
   DGSIM_TRY(traj.Close());
-  DGSIM_TRY(dev.Close());
+  if (imu_csv) DGSIM_TRY(dev.Close());
   DGSIM_TRY(bias.Close());
   if (adis) {
     DGSIM_TRY(WriteBinaryFile(ddir + "imu_adis16488.bin", adis_bin.data(), adis_bin.size()));
