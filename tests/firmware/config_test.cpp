@@ -107,6 +107,15 @@ TEST(Config, WrongTypeOutOfRangeAndBadChoice) {
             "dglogd.toml:36:8: key 'gpio[1].edge': 'down' is not one of both, falling, rising");
   EXPECT_EQ(ErrorOf(Edit("check_devices = false", "check_devices = 1")),
             "dglogd.toml:6:17: key 'logger.check_devices': expected true or false");
+  // The nearly-full warning must sit above the guard that stops writing.
+  EXPECT_EQ(ErrorOf(Edit("check_devices = false", "check_devices = false\nwarn_free_mb = 150")),
+            "dglogd.toml:7:16: key 'logger.warn_free_mb': must be 0 (off) or above min_free_mb "
+            "(200)");
+  auto ok = ParseConfig(Edit("check_devices = false", "check_devices = false\nwarn_free_mb = 0"),
+                        "dglogd.toml");
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  EXPECT_EQ(ok->logger.warn_free_mb, 0);
+  EXPECT_EQ(nlohmann::json::parse(ok->resolved_json)["logger"]["warn_free_mb"], 0);
 }
 
 TEST(Config, MissingRequiredKeyNamesItsTable) {
