@@ -33,6 +33,7 @@ struct PosArgs {
   int imu_week = -1;
   bool no_smooth = false;
   double csv_rate_hz = 0;
+  double output_rate_hz = 0;  // 0: every IMU sample
   bool fixed_lever_arm = false;
 };
 
@@ -156,6 +157,17 @@ int Run(const PosArgs& a) {
   lo.estimate_scale_factors = lo.noise.gyro_scale_sigma_ppm > 0;
   lo.smooth = !a.no_smooth;
   lo.keep_forward = false;
+  if (a.output_rate_hz > 0) {
+    // Every n-th IMU sample (and every covariance node) into the POS: at 2460 Hz each hour of
+    // output at the IMU rate holds 8.9 M samples of ~460 bytes (docs/pos.md, "Output rate").
+    const double n = imu->nominal_rate_hz / a.output_rate_hz;
+    if (!(n >= 1)) {
+      std::fprintf(stderr, "dgkit pos: --output-rate %g Hz is above the IMU rate %g Hz\n",
+                   a.output_rate_hz, imu->nominal_rate_hz);
+      return kExitUsage;
+    }
+    lo.output_every = static_cast<int>(std::lround(n));
+  }
   ProgressLine line("dgkit pos");
   auto res = ins::RunLooselyCoupled(*imu, fixes, lo, line.Fn());
   line.Finish();
@@ -209,6 +221,10 @@ void AddPosCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--csv", a->csv, "also write the POS as CSV (docs/pos.md)");
   cmd->add_option("--csv-rate", a->csv_rate_hz, "CSV (and .pos) rate in Hz (default: every sample)")
       ->check(CLI::Range(0.0, 10000.0));
+  cmd->add_option("--output-rate", a->output_rate_hz,
+                  "POS rate in Hz: every n-th IMU sample, n = IMU rate / this, rounded, plus the "
+                  "covariance nodes (default: every sample)")
+      ->check(CLI::Range(0.001, 10000.0));
   cmd->add_option("--rtklib-pos", a->rtklib_pos, "also write the positions as RTKLIB .pos");
   AddJsonOption(cmd, &a->json);
   cmd->callback([a, exit_code]() { *exit_code = Run(*a); });

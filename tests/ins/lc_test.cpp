@@ -17,6 +17,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/gnss/solution_io.hpp"
 #include "dgkit/ins/imu_noise.hpp"
@@ -338,6 +340,47 @@ TEST(InsLc, AttitudeErrorDecomposition) {
       f->preset.c_str(), rot::RadToDeg((f->lc.stats.accel_misalignment - Sa).cwiseAbs().maxCoeff()),
       rot::RadToDeg((f->lc.stats.gyro_misalignment - Mg_rel).cwiseAbs().maxCoeff()),
       rot::RadToDeg(Sa.cwiseAbs().maxCoeff()), rot::RadToDeg(Mg_rel.cwiseAbs().maxCoeff()));
+}
+
+// `--output-rate`: the POS keeps every n-th IMU sample plus the covariance nodes, and each kept
+// sample is the full-rate POS's at that time (the filter and smoother run at the IMU rate).
+TEST(InsLc, OutputRateKeepsEveryNthSampleUnchanged) {
+  Flight* f = TheFlight();
+  ASSERT_TRUE(f->ok) << f->why;
+  const std::string txt = f->dir + "/imu_rate.txt";
+  ASSERT_TRUE(WriteIncrementText(txt, f->imu, f->week).ok());
+  const std::string out = f->dir + "/decimated.dgpos", out_full = f->dir + "/full_rate.dgpos";
+  const double rate_hz = f->imu.nominal_rate_hz / 5;
+  const std::string cmd = test::Dgkit() + " pos --payload " + f->sim + "/payload.toml --lc " +
+                          f->dir + "/rtk.pos --imu " + txt + " --imu-week " +
+                          std::to_string(f->week);
+  ASSERT_EQ(test::Run(cmd + " -o " + out_full + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(test::Run(cmd + " --output-rate " + std::to_string(rate_hz) + " -o " + out +
+                      " --json " + f->dir + "/decimated.json > /dev/null 2>&1"),
+            0);
+  auto back = pos::ReadBinary(out);
+  ASSERT_TRUE(back.ok()) << back.message();
+  auto full_pos = pos::ReadBinary(out_full);
+  ASSERT_TRUE(full_pos.ok()) << full_pos.message();
+  const auto& full = full_pos->samples;
+  // Every 5th sample and the 10 Hz nodes: between a fifth and a fifth plus the nodes.
+  const double span_s = (full.back().t - full.front().t) * 1e-9;
+  EXPECT_GE(back->samples.size(), full.size() / 5);
+  EXPECT_LE(back->samples.size(), full.size() / 5 + static_cast<size_t>(10 * span_s) + 2);
+  size_t j = 0, matched = 0;
+  double worst_m = 0;
+  for (const pos::PosSample& s : back->samples) {
+    while (j < full.size() && full[j].t < s.t) ++j;
+    ASSERT_LT(j, full.size());
+    ASSERT_EQ(full[j].t, s.t) << "a decimated sample at a time the full-rate POS does not have";
+    worst_m = std::max(worst_m, (full[j].r_e_m - s.r_e_m).norm());
+    ++matched;
+  }
+  EXPECT_EQ(matched, back->samples.size());
+  EXPECT_EQ(worst_m, 0.0);  // the same computation, only fewer samples kept
+  std::ifstream js(f->dir + "/decimated.json");
+  const nlohmann::json j_summary = nlohmann::json::parse(js);
+  EXPECT_EQ(j_summary["output_every"], 5);
 }
 
 // The KF-GINS 7-column text of the same flight through `dgkit pos` gives the same result as the

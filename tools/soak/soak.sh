@@ -106,15 +106,17 @@ base=$(sed -n 's/^r_e_m = \[\(.*\)\]/\1/p' "$out/sim/truth/gnss.toml" | head -n 
 /usr/bin/time -v "$dgkit" gnss --mode kinematic --rover "$obs" --base "$out/sim/base/base.obs" \
   --base-pos "$base" --nav "$out/sim/base/base.nav" -o "$out/kinematic.pos" \
   --json "$out/gnss.json" >/dev/null 2>"$out/gnss.time"
-# dgkit pos holds the IMU samples and writes the POS at the IMU rate: about 5.5 GB of memory and
-# 2.4 GB of pos.bin per hour at 2460 Hz (docs/robustness.md, "Soak"). Above SOAK_POS_MAX_HOURS
-# (default 2) it is not run, and the summary says so.
-if python3 -c "import sys; sys.exit(0 if $hours <= ${SOAK_POS_MAX_HOURS:-2} else 1)"; then
+# dgkit pos holds the IMU samples (~0.7 GB per hour at 2460 Hz, plus the log reading's ~0.7 GB)
+# and the POS; --output-rate 50 keeps the POS small (docs/pos.md, "Output rate"). It runs when
+# the machine has the memory: MemAvailable > 1.6 GB per hour + 2 GB (docs/robustness.md, "Soak").
+avail_kib=$(awk '/^MemAvailable/ {print $2}' /proc/meminfo)
+need_kib=$(python3 -c "print(int((1.6 * $hours + 2) * 1024 * 1024))")
+if ((avail_kib > need_kib)); then
   /usr/bin/time -v "$dgkit" pos "$out/log" --payload "$out/sim/payload.toml" \
-    --lc "$out/kinematic.pos" --no-smooth -o "$out/pos.bin" --json "$out/pos.json" \
-    >/dev/null 2>"$out/pos.time"
+    --lc "$out/kinematic.pos" --no-smooth --output-rate 50 -o "$out/pos.bin" \
+    --json "$out/pos.json" >/dev/null 2>"$out/pos.time"
 else
-  echo "soak: dgkit pos not run: $hours h at 2460 Hz needs about $((${hours%.*} * 11 / 2)) GB" >&2
+  echo "soak: dgkit pos not run: $((need_kib >> 20)) GB needed, $((avail_kib >> 20)) GB available" >&2
   rm -f "$out/pos.time"
 fi
 

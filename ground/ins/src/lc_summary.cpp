@@ -33,6 +33,7 @@ std::string LcSummaryJson(const LcOptions& options, const LcResult& result,
     out.push_back({{"t_gps_s", o.t_begin.seconds()}, {"duration_s", o.duration_s}});
   j["outages_bridged"] = out;
   j["epochs"] = traj.samples.size();
+  j["output_every"] = options.output_every;  // every n-th IMU sample (plus the nodes)
   j["t_begin_gps_s"] = traj.samples.front().t.seconds();
   j["t_end_gps_s"] = traj.samples.back().t.seconds();
   j["alignment"] = s.alignment;
