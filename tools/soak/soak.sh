@@ -64,7 +64,8 @@ free_mb = 300""")
 PY
 
 echo "soak: dgsim ${hours} h" >&2
-if [ ! -f "$out/sim/scenario.toml" ]; then
+if ! grep -q "Exit status: 0" "$out/dgsim.time" 2>/dev/null; then
+  rm -rf "$out/sim"
   /usr/bin/time -v "$bin/tools/dgsim" --scenario "$out/flight.toml" --out "$out/sim" \
     >"$out/dgsim.txt" 2>"$out/dgsim.time"
 fi
