@@ -121,6 +121,8 @@ else
   rm -f "$out/pos.time"
 fi
 
+python3 "$root/tools/soak/losses.py" "$out" >"$out/losses.json" || echo "soak: a loss outside the fault windows (losses.json)" >&2
+
 python3 - "$out" "$hups" <<'PY'
 import json, re, sys
 out, hups = sys.argv[1], int(sys.argv[2])
@@ -174,6 +176,7 @@ summary = {
     "pos_wall_s": wall(out + "/pos.time") if __import__("os").path.exists(out + "/pos.time") else "not run",
     "pos_max_rss_kib": maxrss(out + "/pos.time") if __import__("os").path.exists(out + "/pos.time") else None,
 }
+summary["losses"] = json.load(open(out + "/losses.json"))
 json.dump(summary, open(out + "/summary.json", "w"), indent=1)
 print(json.dumps(summary, indent=1))
 PY
