@@ -32,6 +32,7 @@ struct BaArgs {
   std::string linear_solver = "auto";
   int threads = 2;
   bool no_covariance = false;
+  bool dense_covariance = false;
   double outlier_k = 3.5;
 };
 
@@ -123,6 +124,7 @@ int RunBa(const BaArgs& a) {
   BundleOptions opt;
   opt.check_ids = SplitComma(a.check);
   opt.covariance = !a.no_covariance;
+  opt.dense_covariance = a.dense_covariance;
   opt.outlier_k = a.outlier_k;
   if (a.threads < 1) return Fail("--threads must be >= 1", kExitUsage);
   opt.num_threads = a.threads;
@@ -233,6 +235,8 @@ void AddBaCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--linear-solver", args->linear_solver,
                   "auto (default), sparse-schur, dense-schur or iterative-schur");
   sub->add_flag("--no-covariance", args->no_covariance, "skip the covariance computation");
+  sub->add_flag("--dense-covariance", args->dense_covariance,
+                "covariances from the dense inverse (the reference of the sparse one; O(images^3))");
   sub->add_option("-o,--out", args->out, "output directory")->required();
   AddJsonOption(sub, &args->json);
   sub->callback([args, exit_code] { *exit_code = RunBa(*args); });

@@ -133,6 +133,38 @@ TEST(PhotoBundle, SelfCalibrationRecoversPrincipalDistanceAndPoint) {
   EXPECT_EQ(within, total);
 }
 
+// The covariances from the selected inverse of the sparse factor of the reduced normal matrix
+// equal those of its dense inverse (the reference), with and without self-calibration.
+TEST(PhotoBundle, SparseCovarianceEqualsTheDenseInverse) {
+  const Camera truth = phototest::Canon5d();
+  const auto blk = phototest::ConvergentBlock(truth, 16, 0.5, 7);
+  for (bool self_cal : {false, true}) {
+    BundleOptions opt;
+    if (self_cal) opt.self_calibrate = {CameraParam::kC, CameraParam::kXp, CameraParam::kYp};
+    auto sparse = BundleAdjust(truth, blk.obs, blk.points, nullptr, opt);
+    opt.dense_covariance = true;
+    auto dense = BundleAdjust(truth, blk.obs, blk.points, nullptr, opt);
+    ASSERT_TRUE(sparse.ok()) << sparse.message();
+    ASSERT_TRUE(dense.ok()) << dense.message();
+    ASSERT_TRUE(sparse->covariance_computed);
+    ASSERT_EQ(sparse->eops.size(), dense->eops.size());
+    ASSERT_EQ(sparse->points.size(), dense->points.size());
+    double worst = 0;
+    auto rel = [&](const auto& a, const auto& b) {
+      worst = std::max(worst, (a - b).cwiseAbs().maxCoeff() / b.diagonal().cwiseAbs().maxCoeff());
+    };
+    for (size_t i = 0; i < dense->eops.size(); ++i) rel(sparse->eops[i].cov, dense->eops[i].cov);
+    for (size_t j = 0; j < dense->points.size(); ++j)
+      rel(sparse->points[j].cov, dense->points[j].cov);
+    if (self_cal)
+      rel(sparse->camera_cov.topLeftCorner<3, 3>(), dense->camera_cov.topLeftCorner<3, 3>());
+    std::printf("self-calibration %d: %zu EOPs, %zu points, worst relative difference %.2e\n",
+                self_cal, dense->eops.size(), dense->points.size(), worst);
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_GT(dense->eops.front().cov(0, 0), 0);
+  }
+}
+
 TEST(PhotoBundle, BadInputNamesTheProblem) {
   const Camera cam = phototest::Canon5d();
   auto blk = phototest::ConvergentBlock(cam, 8, 0.5, 9);

@@ -619,7 +619,8 @@ Result<BundleResult> BundleAdjust(const Camera& camera,
     detail::SchurCovariance sc;
     std::string why;
     if (!detail::ComputeSchurCovariance(problem.get(), eop_blocks, with_cam ? cam.data() : nullptr,
-                                        cam_free, pt_blocks, opt.num_threads, &sc, &why))
+                                        cam_free, pt_blocks, opt.num_threads, &sc, &why,
+                                        opt.dense_covariance))
       return Status::Error("singular geometry: " + why +
                            " (too few or badly placed control points, or an unconnected part of "
                            "the block)");

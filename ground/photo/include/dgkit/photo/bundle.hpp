@@ -39,6 +39,9 @@ struct BundleOptions {
   double outlier_k = 3.5;  // flag |v|/σ above this (2-D norm of the normalised residual)
   int max_iterations = 100;
   bool covariance = true;  // compute covariances (EOPs, points, camera)
+  // The covariances from the dense inverse of the reduced normal matrix instead of the selected
+  // inverse of its sparse factor (the reference the sparse path is tested against; O(images³)).
+  bool dense_covariance = false;
   double high_correlation = 0.9;
   int num_threads = 2;
   LinearSolver linear_solver = LinearSolver::kAuto;
