@@ -36,6 +36,8 @@ def chi2_quantile(p, k):  # Wilson-Hilferty
     return k * (1 - 2 / (9 * k) + z * math.sqrt(2 / (9 * k))) ** 3
 names = ["x", "y", "z", "omega", "phi", "kappa", "dt"]
 rows, total, n = [], 0.0, 0
+# Must-show 1's bars: Δt within 1 ms, lever arm within 3 cm, boresight within 0.01° per angle.
+within = {"dt": 0, "lever": 0, "bore": 0, "omega": 0, "phi": 0, "kappa": 0, "all": 0}
 sumsq = [0.0] * 7; maxabs = [0.0] * 7; err_abs = {k: [] for k in names}
 for seed in range(first, last + 1):
     d = os.path.join(out, "seed%d" % seed)
@@ -43,9 +45,14 @@ for seed in range(first, last + 1):
         j = json.load(open(os.path.join(d, "calibrate.json")))
     except OSError:
         print("seed %d: no calibrate.json" % seed); continue
+    # The truth in the POS's body frame, the accelerometer triad frame (docs/dgsim.md §9,
+    # tests/dgsim_triad_frame.hpp): dgsim's truth/imu.toml gives the mounting there.
     m = open(os.path.join(d, "sim/truth/mounting.toml")).read()
-    lever = [float(v) for v in re.search(r"camera_lever_arm_b_m = \[(.*)\]", m).group(1).split(",")]
-    bore = [float(v) for v in re.search(r"^boresight_deg = \[(.*)\]", m, re.M).group(1).split(",")]
+    im = open(os.path.join(d, "sim/truth/imu.toml")).read()
+    vec = lambda text, key: [float(v) for v in
+                             re.search(r"^%s = \[(.*)\]" % key, text, re.M).group(1).split(",")]
+    lever = vec(im, "camera_lever_arm_accel_triad_m")
+    bore = vec(im, "boresight_accel_triad_deg")
     dt = float(re.search(r"exposure_delay_s = (.*)", m).group(1))
     r = j["methods"]["rigorous"]
     est = r["lever_arm_b_m"] + [math.radians(v) for v in r["boresight_deg"]] + [r["dt_s"]]
@@ -55,6 +62,12 @@ for seed in range(first, last + 1):
     Ci = inv(C)
     chi2 = sum(e[i] * Ci[i][k] * e[k] for i in range(7) for k in range(7))
     total += chi2; n += 1
+    ok_dt = abs(e[6]) <= 1e-3
+    ok_lever = all(abs(v) <= 0.03 for v in e[0:3])
+    ok_angle = [abs(math.degrees(v)) <= 0.01 for v in e[3:6]]
+    within["dt"] += ok_dt; within["lever"] += ok_lever; within["bore"] += all(ok_angle)
+    for name, ok in zip(("omega", "phi", "kappa"), ok_angle): within[name] += ok
+    within["all"] += ok_dt and ok_lever and all(ok_angle)
     for i in range(7):
         z = e[i] / math.sqrt(C[i][i]); sumsq[i] += z * z; maxabs[i] = max(maxabs[i], abs(z))
         err_abs[names[i]].append(abs(e[i]) * (180 / math.pi if 3 <= i < 6 else 1))
@@ -72,4 +85,8 @@ if n:
         print("  %-6s rms(e/sd) %.2f  max|e/sd| %.2f  max|e| %.5f %s" % (
             names[i], math.sqrt(sumsq[i] / n), maxabs[i], max(err_abs[names[i]]),
             "deg" if 3 <= i < 6 else ("s" if i == 6 else "m")))
+    print("within the bars (of %d seeds): dt 1 ms %d, lever arm 3 cm (every axis) %d, boresight "
+          "0.01 deg (every angle) %d (omega %d, phi %d, kappa %d), all three %d" % (
+          n, within["dt"], within["lever"], within["bore"], within["omega"], within["phi"],
+          within["kappa"], within["all"]))
 PY
