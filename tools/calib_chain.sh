@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One calibration flight through the real chain (docs/calib.md §7): dgsim → dglogd --replay →
-# dgkit rinex / gnss kinematic → dgkit pos → dgkit ba → dgkit events → image events → dgkit
+# dgkit rinex / gnss kinematic → dgkit pos → dgkit ba → dgkit events → dgkit match → dgkit
 # calibrate. Usage: tools/calib_chain.sh BIN_DIR OUT_DIR SEED [PRESET] [extra calibrate args...]
 # BIN_DIR is a build tree (build/release). Prints each step's wall time on stderr; leaves every
 # output in OUT_DIR (calibrate.json, cal.toml, table.txt).
@@ -32,15 +32,11 @@ step ba "$dgkit" ba --camera "$out/sim/photo/camera.toml" \
   --measurements "$out/sim/photo/measurements.csv" --points "$out/sim/photo/points.csv" \
   -o "$out/ba" --json "$out/ba.json"
 step events "$dgkit" events "$out/log" -o "$out/events.csv"
-# Image events: the n-th trigger edge of the log is the n-th image of truth/exposures.csv (today's
-# dgsim has no misfires); the n-th hot-shoe edge likewise. Replaced by the images<->events matcher.
-awk -F, 'NR==FNR { if (FNR == 1) { for (i = 1; i <= NF; i++) c[$i] = i; next }
-                   ids[++n] = $c["image_id"]; next }
-         FNR == 1 { for (i = 1; i <= NF; i++) e[$i] = i; print "image_id,trigger_seq,t_trigger_gps_s,t_hotshoe_gps_s"; next }
-         $e["name"] == "trigger" { ts[++nt] = $e["t_gps_s"]; sq[nt] = $e["seq"] }
-         $e["name"] == "hotshoe" { hs[++nh] = $e["t_gps_s"] }
-         END { for (k = 1; k <= n && k <= nt; k++) print ids[k] "," sq[k] "," ts[k] "," (k <= nh ? hs[k] : "") }' \
-  "$out/sim/truth/exposures.csv" "$out/events.csv" >"$out/image_events.csv"
+# Image events: the images of the card (sim/images.csv: EXIF times on the camera clock) matched to
+# the log's trigger / hot-shoe edges by dgkit match (docs/calib.md §8): misfires, test shots and
+# lost images of the real presets are listed in match.json and left out.
+step match "$dgkit" match --images "$out/sim/images.csv" --events "$out/events.csv" \
+  -o "$out/image_events.csv" --json "$out/match.json"
 fi
 step calibrate "$dgkit" calibrate --pos "$out/pos.bin" --image-events "$out/image_events.csv" \
     --eops "$out/ba/eops.csv" --ba-json "$out/ba.json" --frame "$out/sim/photo/frame.toml" \

@@ -5,18 +5,21 @@
 # "Calibration"): per seed χ² = eᵀ C⁻¹ e over the 7 parameters (C the rigorous 7 × 7 covariance),
 # their sum against χ²(7·N) at 95 % (two-sided), and per parameter the RMS of e/σ.
 # Usage: tools/calib_seeds.sh BIN_DIR OUT_DIR FIRST LAST [SCENARIO]
-# Seeds already run are kept; RECALIBRATE=1 reruns only their calibrate step.
+# Seeds already run are kept; RECALIBRATE=1 reruns only their calibrate step; CALIBRATE_ARGS adds
+# options to every calibrate step (e.g. CALIBRATE_ARGS="--eop-correlation-s 0").
 set -euo pipefail
 bin=$1 out=$2 first=$3 last=$4
 scenario=${5:-$(dirname "$0")/../tests/calib/data/calibration-no-turn-outages.toml}
 mkdir -p "$out"
 for seed in $(seq "$first" "$last"); do
   if [ -f "$out/seed$seed/calibrate.json" ] && [ "${RECALIBRATE:-0}" = 1 ]; then
+    # shellcheck disable=SC2086
     CALIB_ONLY=1 "$(dirname "$0")/calib_chain.sh" "$bin" "$out/seed$seed" "$seed" "$scenario" \
-      2>>"$out/seed$seed.log" || echo "seed $seed: calibrate failed" >&2
+      ${CALIBRATE_ARGS:-} 2>>"$out/seed$seed.log" || echo "seed $seed: calibrate failed" >&2
   elif [ ! -f "$out/seed$seed/calibrate.json" ]; then
+    # shellcheck disable=SC2086
     "$(dirname "$0")/calib_chain.sh" "$bin" "$out/seed$seed" "$seed" "$scenario" \
-      2>"$out/seed$seed.log" || echo "seed $seed: chain failed (see $out/seed$seed.log)" >&2
+      ${CALIBRATE_ARGS:-} 2>"$out/seed$seed.log" || echo "seed $seed: chain failed (see $out/seed$seed.log)" >&2
   fi
 done
 python3 - "$out" "$first" "$last" <<'PY'
