@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The DG chain on one dgsim preset and seed, as tests/dg/dg_chain_test.cpp runs it (docs/dg.md §5,
 # docs/accuracy.md "Direct georeferencing"): dgsim → dglogd --replay → dgkit rinex / gnss
-# (kinematic) → pos → events → image events (n-th trigger ↔ n-th image) → georef with the
-# calibration FIXTURE from truth/mounting.toml (σ 1 cm, 0.005°, 1 ms) → verify with the true EOPs
-# as the floor. Prints the verify table; leaves everything in OUT.
+# (kinematic) → pos → events → dgkit match (images ↔ events) → georef with the calibration
+# FIXTURE from the truth in the triad frame (σ 1 cm, 0.005°, 1 ms) → verify with the true EOPs as
+# the floor. Prints the verify table; leaves everything in OUT.
 # Usage: tests/dg/dg_chain.sh PRESET SEED OUT [BUILD_DIR]
 set -euo pipefail
 preset=$1 seed=$2 out=$3 bin=${4:-build/release}
@@ -18,22 +18,22 @@ base=$(sed -n 's/^r_e_m = \[\(.*\)\]/\1/p' "$out/sim/truth/gnss.toml" | head -n 
 "$dgkit" pos "$out/log" --payload "$out/sim/payload.toml" --lc "$out/kinematic.pos" \
   -o "$out/pos.bin" --csv "$out/pos.csv" >/dev/null
 "$dgkit" events "$out/log" -o "$out/events.csv"
-# n-th trigger / hot-shoe edge of the log <-> n-th image of truth/exposures.csv
-awk -F, 'NR == FNR { if ($2 == "trigger") { ts[++nt] = $3; tt[nt] = $5 }
-                     if ($2 == "hotshoe") th[++nh] = $5; next }
-         FNR == 1 { print "image_id,trigger_seq,t_trigger_gps_s,t_hotshoe_gps_s"; next }
-         { i++; print $1 "," ts[i] "," tt[i] "," th[i] }' \
-  "$out/events.csv" "$out/sim/truth/exposures.csv" > "$out/image_events.csv"
-m="$out/sim/truth/mounting.toml"
-lever=$(sed -n 's/^camera_lever_arm_b_m = \(.*\)/\1/p' "$m")
-bore=$(sed -n 's/^boresight_deg = \(.*\)/\1/p' "$m")
+# Images <-> events: dgkit match (the card's images.csv on the camera clock against the log's
+# trigger / hot-shoe edges; docs/calib.md §8), as the demo.
+"$dgkit" match --images "$out/sim/images.csv" --events "$out/events.csv" \
+  -o "$out/image_events.csv" --json "$out/match.json" >/dev/null
+# The true mounting in the POS's body frame, the accelerometer triad frame (truth/imu.toml;
+# tests/dgsim_triad_frame.hpp), as dg_chain_test's fixture.
+m="$out/sim/truth/mounting.toml" im="$out/sim/truth/imu.toml"
+lever=$(sed -n 's/^camera_lever_arm_accel_triad_m = \(.*\)/\1/p' "$im")
+bore=$(sed -n 's/^boresight_accel_triad_deg = \(.*\)/\1/p' "$im")
 dt=$(sed -n 's/^exposure_delay_s = \(.*\)/\1/p' "$m")
 sb=$(awk 'BEGIN { printf "%.17g", (0.005 * 3.14159265358979 / 180) ^ 2 }')
 cov=$(awk -v sb="$sb" 'BEGIN { d[0]=d[1]=d[2]=1e-4; d[3]=d[4]=d[5]=sb; d[6]=1e-6;
   for (i = 0; i < 49; i++) printf "%s%s", (i ? ", " : ""), (int(i / 7) == i % 7 ? d[i % 7] : 0) }')
 cat > "$out/cal.toml" <<CAL
 method = "nominal"
-flight = "test fixture: truth/mounting.toml of $preset seed $seed"
+flight = "test fixture: truth/imu.toml (triad frame) of $preset seed $seed"
 images_used = 0
 mount = "nadir"
 r_b_cam_m = $lever
