@@ -26,7 +26,8 @@ struct CalibrateArgs {
   std::string pos, image_events, eops, ba_json, origin, frame, payload, method = "all", out, json,
                                                                         table, flight;
   double jitter_s = -1, hotshoe_latency_s = std::nan(""), pos_correlation_s = 60,
-         att_correlation_s = 3600, eop_correlation_s = 30, required_dt_sigma_s = 1e-3;
+         att_correlation_s = 3600, heading_correlation_s = 15, eop_correlation_s = 30,
+         required_dt_sigma_s = 1e-3;
   bool no_priors = false;
 };
 
@@ -62,10 +63,12 @@ int RunCalibrate(const CalibrateArgs& a) {
   }
   if (a.jitter_s >= 0) opt.exposure_jitter_s = a.jitter_s;
   if (std::isfinite(a.hotshoe_latency_s)) opt.hotshoe_latency_s = a.hotshoe_latency_s;
-  if (!(a.pos_correlation_s >= 0) || !(a.att_correlation_s >= 0))
-    return Fail("--pos-correlation-s / --att-correlation-s must be >= 0", kExitUsage);
+  if (!(a.pos_correlation_s >= 0) || !(a.att_correlation_s >= 0) || !(a.heading_correlation_s >= 0))
+    return Fail("--pos-correlation-s / --att-correlation-s / --heading-correlation-s must be >= 0",
+                kExitUsage);
   opt.pos_correlation_s = a.pos_correlation_s;
   opt.att_correlation_s = a.att_correlation_s;
+  opt.heading_correlation_s = a.heading_correlation_s;
   if (!(a.eop_correlation_s >= 0)) return Fail("--eop-correlation-s must be >= 0", kExitUsage);
   opt.eop_correlation_s = a.eop_correlation_s;
   if (!(a.required_dt_sigma_s > 0)) return Fail("--required-dt-sigma-s must be > 0", kExitUsage);
@@ -161,7 +164,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--pos-correlation-s", args->pos_correlation_s,
                   "correlation time of the POS position errors between images (default 60 s)");
   sub->add_option("--att-correlation-s", args->att_correlation_s,
-                  "correlation time of the POS attitude errors (body frame; default 3600 s)");
+                  "correlation time of the POS roll/pitch errors (body frame; default 3600 s)");
+  sub->add_option("--heading-correlation-s", args->heading_correlation_s,
+                  "correlation time of the POS heading error (about body z; default 15 s)");
   sub->add_option("--eop-correlation-s", args->eop_correlation_s,
                   "correlation time of the EOP errors between images (default 30 s)");
   sub->add_option("--required-dt-sigma-s", args->required_dt_sigma_s,

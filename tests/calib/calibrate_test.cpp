@@ -208,6 +208,37 @@ TEST(Calibrate, RigorousExactUnderAccelerationPaperFirstOrderIsNot) {
   EXPECT_GT(std::abs(p.r_b_cam_m[0] - tr.r_b_cam_m[0]) + std::abs(p.dt_s - tr.dt_s) * 25.0, 1e-3);
 }
 
+// The POS attitude error in the covariance (docs/calib.md §4.3): roll and pitch are a tilt common
+// to the flight (τ 3600 s), which a boresight cannot tell from its own angles, so their σ stays at
+// the POS's; the heading error wanders (τ 15 s) and averages over the ~300 s of images.
+TEST(Calibrate, RigorousSigmaTiltIsCommonHeadingAveragesDown) {
+  const Truth tr;
+  Synthetic syn = Make(GoodPattern(), tr);
+  const double sa = rot::DegToRad(0.03), sp = 0.001;
+  Eigen::Matrix<double, 9, 9> P = Eigen::Matrix<double, 9, 9>::Zero();
+  P.diagonal() << sp * sp, sp * sp, sp * sp, 0, 0, 0, sa * sa, sa * sa, sa * sa;
+  for (auto& s : syn.traj.samples) s.cov = dgkit::pos::Pack(P);
+  calib::CalibrationOptions wander, common;
+  common.heading_correlation_s = common.att_correlation_s;
+  auto a = calib::Calibrate(Input(syn), wander);
+  auto b = calib::Calibrate(Input(syn), common);
+  ASSERT_TRUE(a.ok()) << a.message();
+  ASSERT_TRUE(b.ok()) << b.message();
+  const auto& ra = a->methods[calib::kRigorous];
+  const auto& rb = b->methods[calib::kRigorous];
+  ExpectMounting(ra, tr, 1e-6, 1e-6, 1e-6);
+  // The mapping R_mount sends the body's x, y (roll, pitch) to the boresight's φ, ω and z to κ.
+  for (int k : {0, 1}) {
+    EXPECT_GT(ra.sd_boresight_rad[k], 0.8 * sa) << k;
+    EXPECT_LT(ra.sd_boresight_rad[k], 1.2 * sa) << k;
+    EXPECT_NEAR(ra.sd_boresight_rad[k], rb.sd_boresight_rad[k], 0.02 * sa) << k;
+  }
+  EXPECT_GT(rb.sd_boresight_rad[2], 0.8 * sa);
+  // exp(−|Δt|/15 s) over ~300 s: the variance of the mean ≈ σ²·2τ/T ≈ 0.1 σ².
+  EXPECT_LT(ra.sd_boresight_rad[2], 0.5 * rb.sd_boresight_rad[2]);
+  EXPECT_GT(ra.sd_boresight_rad[2], 0.15 * rb.sd_boresight_rad[2]);
+}
+
 TEST(Calibrate, ObservabilityWarnsForOneHeadingAtOneSpeed) {
   const Truth tr;
   std::vector<Segment> one(3);

@@ -517,11 +517,13 @@ Status Rigorous(const std::vector<Image>& ims, const CalibrationInput& in,
         "rigorous: singular normal matrix (the geometry does not determine the "
         "calibration)");
   Matrix7d P = Nm.inverse();
-  if (opt.pos_correlation_s > 0 || opt.att_correlation_s > 0 || opt.eop_correlation_s > 0) {
+  if (opt.pos_correlation_s > 0 || opt.att_correlation_s > 0 || opt.heading_correlation_s > 0 ||
+      opt.eop_correlation_s > 0) {
     // Sandwich covariance: the POS errors of two images correlated by exp(-|t_i - t_j| / τ):
     // position and velocity errors in n (τ = pos_correlation_s), attitude errors in b
-    // (τ = att_correlation_s: a tilt from an accelerometer bias turns with the aircraft, so it
-    // does not cancel between opposite headings; it is indistinguishable from the boresight).
+    // (roll and pitch: τ = att_correlation_s: a tilt from an accelerometer bias turns with the
+    // aircraft, so it does not cancel between opposite headings; it is indistinguishable from the
+    // boresight; heading: τ = heading_correlation_s, a wandering error that averages down).
     const Eigen::MatrixXd H = P * J.topRows(rows).transpose();  // 7 × rows
     Eigen::MatrixXd S = Eigen::MatrixXd::Identity(rows, rows);
     std::vector<Eigen::Matrix<double, 6, 9>> G(used.size());
@@ -541,6 +543,8 @@ Status Rigorous(const std::vector<Image>& ims, const CalibrationInput& in,
         const double dtab = std::abs((ims[used[a]].t - ims[used[b]].t) * 1e-9);
         const double rp = opt.pos_correlation_s > 0 ? std::exp(-dtab / opt.pos_correlation_s) : 0;
         const double ra = opt.att_correlation_s > 0 ? std::exp(-dtab / opt.att_correlation_s) : 0;
+        const double rh =
+            opt.heading_correlation_s > 0 ? std::exp(-dtab / opt.heading_correlation_s) : 0;
         const double re = opt.eop_correlation_s > 0 ? std::exp(-dtab / opt.eop_correlation_s) : 0;
         if (re >= 1e-6) {
           // EOP errors of neighbouring images of a strip (the bundle's per-image covariance
@@ -549,9 +553,9 @@ Status Rigorous(const std::vector<Image>& ims, const CalibrationInput& in,
               W[used[a]] * (0.5 * re * (ims[used[a]].cov_eop + ims[used[b]].cov_eop)) *
               W[used[b]].transpose();
         }
-        if (rp < 1e-6 && ra < 1e-6) continue;
+        if (rp < 1e-6 && ra < 1e-6 && rh < 1e-6) continue;
         Eigen::Matrix<double, 9, 1> rho;
-        rho << rp, rp, rp, rp, rp, rp, ra, ra, ra;
+        rho << rp, rp, rp, rp, rp, rp, ra, ra, rh;
         const Matrix9d avg = 0.5 * (Pb[a] + Pb[b]);
         Matrix9d C = Matrix9d::Zero();
         for (int i = 0; i < 9; ++i)

@@ -81,7 +81,14 @@ struct CalibrationOptions {
   // Correlation times of the POS errors between images (exp(-|Δt|/τ); 0: independent): position
   // and velocity in n, attitude in b (docs/calib.md §4.3).
   double pos_correlation_s = 60;
+  // Roll and pitch (about the body x, y axes): a tilt from the accelerometer-bias residual,
+  // constant in b over a flight. Heading (about body z): corrected by the GNSS through the
+  // horizontal accelerations of turns and gusts, it wanders with a correlation time of seconds
+  // to tens of seconds — 15 s is the integral time of the POS heading error against dgsim's truth
+  // on calibration seeds 1-10 (autocorrelation 0.61 / 0.29 / 0.10 at 10 / 20 / 30 s; docs/calib.md
+  // §4.3), so its mean over a flight is much smaller than its σ, unlike the tilt's.
   double att_correlation_s = 3600;
+  double heading_correlation_s = 15;
   // Correlation time of the EOP errors between images (the bundle gives no cross-image
   // covariance); 0: independent. 30 s: from the per-strip means of the BA errors of dgsim seeds
   // 1-4 (docs/calib.md §4.3).
