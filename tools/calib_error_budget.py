@@ -6,6 +6,7 @@ times, and the bundle adjustment's EOP errors, as the boresight / lever-arm erro
 alone (first order, mean over the images), beside the rigorous estimate's error.
 
   tools/calib_error_budget.py OUT_DIR FIRST LAST
+  tools/calib_error_budget.py --pos-errors OUT_DIR FIRST LAST   (the POS error process alone)
 
 Frames: the POS body frame is the accelerometer triad frame s (tests/dgsim_triad_frame.hpp),
 R_n_s_true = R_n_b_true · R_a_bᵀ (truth/imu.toml). With R_s_m_pos = R_s_m_true·Exp(φ_s) the
@@ -184,7 +185,72 @@ def seed_budget(d):
     }
 
 
+def pos_error_process(out, first, last):
+    """The POS error process over the images' span at 1 Hz against the truth, pooled over the
+    seeds: RMS against the POS's own σ, and the autocorrelation at a few lags (position N E D,
+    attitude about the triad frame's x y z ≈ roll pitch yaw). What the calibration's covariance
+    model (docs/calib.md §4.3) assumes about the POS, measured."""
+    lags = [0, 1, 2, 5, 10, 20, 30, 60, 120]
+    acc = [[0.0] * len(lags) for _ in range(6)]
+    cnt = [0] * len(lags)
+    sd2 = [0.0] * 6
+    ns = 0
+    sd_keys = ("sd_n_m", "sd_e_m", "sd_d_m", "sd_roll_deg", "sd_pitch_deg", "sd_yaw_deg")
+    for seed in range(first, last + 1):
+        d = os.path.join(out, "seed%d" % seed)
+        if not os.path.exists(os.path.join(d, "pos.csv")):
+            continue
+        traj = Series(read_rows(os.path.join(d, "sim/truth/trajectory.csv")), "t_gps_s",
+                      ["lat_deg", "lon_deg", "h_m", "roll_deg", "pitch_deg", "yaw_deg"])
+        ex = [float(r["t_exposure_gps_s"])
+              for r in read_rows(os.path.join(d, "sim/truth/exposures.csv"))]
+        R_a_b = mat(open(os.path.join(d, "sim/truth/imu.toml")).read(), "R_a_b")
+        rows = read_rows(os.path.join(d, "pos.csv"))
+        # 1 Hz: the first POS sample at or after each whole second of the span.
+        picked, next_t = [], math.floor(ex[0])
+        for r in rows:
+            t = float(r["t_gps_s"])
+            if ex[0] <= t <= ex[-1] and t >= next_t:
+                picked.append(r)
+                next_t = math.floor(t) + 1
+        E = []
+        for r in picked:
+            t = float(r["t_gps_s"])
+            dr = ned_offset(*(traj.at(t, k) for k in ("lat_deg", "lon_deg", "h_m")),
+                            float(r["lat_deg"]), float(r["lon_deg"]), float(r["h_m"]))
+            Rt = mul(r_n_b(*(traj.at(t, k) for k in ("roll_deg", "pitch_deg", "yaw_deg"))),
+                     tr(R_a_b))
+            Rp = r_n_b(float(r["roll_deg"]), float(r["pitch_deg"]), float(r["yaw_deg"]))
+            E.append(dr + [math.degrees(v) for v in log_so3(mul(tr(Rt), Rp))])
+            for k in range(6):
+                sd2[k] += float(r[sd_keys[k]]) ** 2
+            ns += 1
+        for li, L in enumerate(lags):
+            if len(E) <= L:
+                continue
+            for i in range(len(E) - L):
+                for k in range(6):
+                    acc[k][li] += E[i][k] * E[i + L][k]
+            cnt[li] += len(E) - L
+    if not ns:
+        return
+    print("POS error against the truth over the images' span, 1 Hz, seeds %d-%d (%d samples):" % (
+        first, last, ns))
+    print("  %-12s %8s %8s   autocorrelation at %s s" % ("", "RMS", "POS sd",
+                                                       " / ".join(str(L) for L in lags[1:])))
+    for k, name in enumerate(("N (m)", "E (m)", "D (m)", "x roll (deg)", "y pitch (deg)",
+                              "z yaw (deg)")):
+        c0 = acc[k][0] / cnt[0]
+        print("  %-12s %8.4f %8.4f   %s" % (
+            name, math.sqrt(c0), math.sqrt(sd2[k] / ns),
+            " / ".join("%.2f" % (acc[k][li] / cnt[li] / c0) if cnt[li] else "-"
+                       for li in range(1, len(lags)))))
+
+
 def main():
+    if sys.argv[1] == "--pos-errors":
+        pos_error_process(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
+        return
     out, first, last = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     acc = {}
     print("seed | boresight error (deg) ω φ κ: rigorous | from POS attitude | from BA EOPs | "
