@@ -247,9 +247,51 @@ def pos_error_process(out, first, last):
                        for li in range(1, len(lags)))))
 
 
+def rtk_along_track(out, first, last):
+    """The kinematic RTK fixes (kinematic.pos, Q = 1, ECEF) against dgsim's antenna truth on the
+    lines (speed > 20 m/s): the mean along-track error, and its slope against the speed — a time
+    lag δ of the solution shows as −v·δ, which a calibration takes into its Δt."""
+    import datetime
+    gps0 = datetime.datetime(1980, 1, 6)
+    print("RTK fixes against the antenna truth on the lines (kinematic.pos, Q = 1):")
+    for seed in range(first, last + 1):
+        d = os.path.join(out, "seed%d" % seed)
+        if not os.path.exists(os.path.join(d, "kinematic.pos")):
+            continue
+        rows = read_rows(os.path.join(d, "sim/truth/antenna.csv"))
+        T = [float(r["t_gps_s"]) for r in rows]
+        P = [[float(r[k]) for k in ("x_e_m", "y_e_m", "z_e_m")] for r in rows]
+        X, Y = [], []
+        for line in open(os.path.join(d, "kinematic.pos")):
+            f = line.split()
+            if line.startswith("%") or len(f) < 6 or f[5] != "1":
+                continue
+            t = (datetime.datetime.strptime(f[0] + " " + f[1], "%Y/%m/%d %H:%M:%S.%f") -
+                 gps0).total_seconds()
+            i = bisect.bisect_left(T, t)
+            if i < 2 or i >= len(T) - 1:
+                continue
+            a = (t - T[i - 1]) / (T[i] - T[i - 1])
+            pt = [P[i - 1][k] + (P[i][k] - P[i - 1][k]) * a for k in range(3)]
+            v = [(P[i + 1][k] - P[i - 1][k]) / (T[i + 1] - T[i - 1]) for k in range(3)]
+            sp = math.sqrt(sum(x * x for x in v))
+            if sp < 20:
+                continue
+            X.append(sp)
+            Y.append(sum((float(f[2 + k]) - pt[k]) * v[k] for k in range(3)) / sp)
+        if len(X) < 3:
+            continue
+        mx, my = sum(X) / len(X), sum(Y) / len(Y)
+        slope = (sum((x - mx) * (y - my) for x, y in zip(X, Y)) /
+                 sum((x - mx) ** 2 for x in X))
+        print("  seed %2d: along-track error mean %+.4f m at %.1f m/s (%+.3f ms), slope against "
+              "the speed %+.3f ms, %d fixes" % (seed, my, mx, my / mx * 1e3, slope * 1e3, len(X)))
+
+
 def main():
     if sys.argv[1] == "--pos-errors":
         pos_error_process(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
+        rtk_along_track(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
         return
     out, first, last = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     acc = {}
