@@ -26,6 +26,7 @@ import re
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no tools/__pycache__ in the tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import calib_error_budget as cb  # noqa: E402 (the shared frame helpers)
 
