@@ -12,6 +12,14 @@ option(DGKIT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(DGKIT_FUZZ "Build the libFuzzer targets (clang only; tests/fuzz/)" OFF)
 set(DGKIT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Real data recorded by others (see its README); missing sets are skipped with a message")
+# The payload part alone: common, hal, firmware (dglogd) and their tests, without the ground suite
+# and dgsim, so that a cross build (cmake/toolchains/aarch64-linux-gnu.cmake, tools/build-arm64.sh)
+# needs no Ceres, PROJ, GeographicLib or CLI11 for the target. The replay tests then run the
+# dgsim named by DGKIT_DGSIM_EXECUTABLE (a host build's: dgsim's output does not depend on the
+# machine that simulates it); without one they skip, saying so.
+option(DGKIT_PAYLOAD_ONLY "Build only common, hal, firmware and their tests (no ground, no dgsim)" OFF)
+set(DGKIT_DGSIM_EXECUTABLE "" CACHE FILEPATH
+    "dgsim for the replay tests (default: the one this build makes; DGKIT_PAYLOAD_ONLY: a host build's)")
 
 # A compiler cache, when installed (tools/install-deps.sh installs Debian's ccache): rebuilds of a
 # fresh clone or of another worktree reuse the objects. DGKIT_CCACHE=OFF builds without it.
@@ -31,9 +39,23 @@ endif()
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+
+if(DGKIT_PAYLOAD_ONLY)
+  add_subdirectory(common)
+  add_subdirectory(hal)
+  add_subdirectory(firmware)
+  if(DGKIT_BUILD_TESTS)
+    enable_testing()
+    find_package(GTest REQUIRED)
+    add_subdirectory(tests)
+  endif()
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Packaging.cmake OPTIONAL)
+  return()
+endif()
+
+find_package(CLI11 REQUIRED)
 
 # GeographicLib ships only a find module (Debian: /usr/share/cmake/geographiclib); one target for it.
 find_path(DGKIT_GEOGRAPHICLIB_CMAKE_DIR FindGeographicLib.cmake
@@ -72,3 +94,6 @@ if(DGKIT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# .deb packages (CPack DEB): dgkit-payload and dgkit-ground (docs/packaging.md).
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/Packaging.cmake OPTIONAL)

@@ -1,5 +1,22 @@
 include(GoogleTest)
 
+# The dgsim the replay tests run (tests/cli_runner.hpp Dgsim()): this build's, or in a payload-only
+# build the host one named by DGKIT_DGSIM_EXECUTABLE (empty: those tests skip, saying why).
+if(DGKIT_DGSIM_EXECUTABLE)
+  set(DGKIT_TEST_DGSIM "${DGKIT_DGSIM_EXECUTABLE}")
+elseif(NOT DGKIT_PAYLOAD_ONLY)
+  set(DGKIT_TEST_DGSIM "${PROJECT_BINARY_DIR}/tools/dgsim")
+else()
+  set(DGKIT_TEST_DGSIM "")
+endif()
+# In a cross build, the programs this tree builds run through the emulator (qemu-aarch64 -L ...),
+# passed to the tests as one space-separated string (tests/cli_runner.hpp TargetCommand()).
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " DGKIT_TEST_EMULATOR)
+else()
+  set(DGKIT_TEST_EMULATOR "")
+endif()
+
 # dgkit_add_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit|integration|realdata|slow ...)
 # Builds one GoogleTest executable and registers each TEST with CTest under the labels.
 # Tests find the real data through DGKIT_DATA_DIR and the source tree through DGKIT_SOURCE_DIR.
@@ -12,7 +29,9 @@ function(dgkit_add_test)
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${T_NAME} PRIVATE DGKIT_DATA_DIR="${DGKIT_DATA_DIR}"
                                                DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                               DGKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+                                               DGKIT_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                               DGKIT_DGSIM="${DGKIT_TEST_DGSIM}"
+                                               DGKIT_TARGET_EMULATOR="${DGKIT_TEST_EMULATOR}")
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   gtest_discover_tests(${T_NAME} TEST_LIST ${T_NAME}_TESTS PROPERTIES TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)
@@ -38,8 +57,15 @@ dgkit_add_test(NAME common_pps_pairing_test SOURCES common/pps_pairing_test.cpp 
 # Areas register their own tests in fragments tests/<area>/*.cmake.
 file(GLOB DGKIT_TEST_FRAGMENTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cmake)
 list(SORT DGKIT_TEST_FRAGMENTS)
+# DGKIT_PAYLOAD_ONLY: only the areas of common, hal and firmware.
+set(DGKIT_PAYLOAD_TEST_AREAS firmware fwdrivers hal imu log package ublox ubx)
 foreach(fragment IN LISTS DGKIT_TEST_FRAGMENTS)
   if(fragment MATCHES "/bench/" AND NOT DGKIT_BUILD_BENCHMARKS)
+    continue()
+  endif()
+  get_filename_component(area ${fragment} DIRECTORY)
+  get_filename_component(area ${area} NAME)
+  if(DGKIT_PAYLOAD_ONLY AND NOT area IN_LIST DGKIT_PAYLOAD_TEST_AREAS)
     continue()
   endif()
   include(${fragment})

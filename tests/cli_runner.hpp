@@ -45,7 +45,35 @@ inline std::string ReadWholeFile(const std::string& path) {
   return s.str();
 }
 
-// Runs `program args...` (no shell interpretation of the arguments).
+#ifndef DGKIT_TARGET_EMULATOR
+#define DGKIT_TARGET_EMULATOR ""
+#endif
+#ifndef DGKIT_DGSIM
+#define DGKIT_DGSIM DGKIT_BINARY_DIR "/tools/dgsim"
+#endif
+
+// The argv that runs `program`. A program this tree built (under DGKIT_BINARY_DIR) runs through
+// the cross build's emulator when there is one (CMAKE_CROSSCOMPILING_EMULATOR, e.g.
+// `qemu-aarch64 -L /usr/aarch64-linux-gnu`: without binfmt_misc the kernel cannot exec an arm64
+// ELF); anything else (a host dgsim, system tools) runs as it is.
+inline std::vector<std::string> TargetCommand(const std::string& program) {
+  std::vector<std::string> argv;
+  const std::string binary_dir = std::string(DGKIT_BINARY_DIR) + "/";
+  if (program.rfind(binary_dir, 0) == 0) {
+    std::istringstream emulator(DGKIT_TARGET_EMULATOR);
+    for (std::string word; emulator >> word;) argv.push_back(word);
+  }
+  argv.push_back(program);
+  return argv;
+}
+
+// The dgsim the replay tests run: this build's, or a host build's in a payload-only (cross)
+// build; empty when there is none (the test skips, naming DGKIT_DGSIM_EXECUTABLE).
+inline std::string Dgsim() {
+  return DGKIT_DGSIM;
+}
+
+// Runs `program args...` (no shell interpretation of the arguments), through TargetCommand().
 inline CommandResult RunCommand(const std::string& program, const std::vector<std::string>& args) {
   char out_path[] = "/tmp/dgkit-cli-out-XXXXXX";
   char err_path[] = "/tmp/dgkit-cli-err-XXXXXX";
@@ -53,7 +81,9 @@ inline CommandResult RunCommand(const std::string& program, const std::vector<st
   const int err_fd = mkstemp(err_path);
   close(out_fd);
   close(err_fd);
-  std::string cmd = ShellQuote(program);
+  std::string cmd;
+  for (const std::string& a : TargetCommand(program))
+    cmd += (cmd.empty() ? "" : " ") + ShellQuote(a);
   for (const std::string& a : args) cmd += " " + ShellQuote(a);
   cmd += " >" + std::string(out_path) + " 2>" + std::string(err_path) + " </dev/null";
   const int status = std::system(cmd.c_str());

@@ -16,6 +16,19 @@ packages=(
   gnuplot-nox chromium fonts-dejavu-core libpng-dev  # dgkit report: plots, the page in headless Chromium (tests), issue 13
 )
 
+# --- issue 14: arm64 cross build + qemu tests, .deb packages (docs/packaging.md) -------------------
+# Installed always: CI (tools/test.sh) runs the arm64 stage and the package test. About 2.5 min
+# and 400 MB once (measured on this machine). Needs the arm64 architecture (dpkg multiarch).
+packages+=(
+  crossbuild-essential-arm64 qemu-user  # tools/build-arm64.sh, the tests under qemu-aarch64
+  libgpiod-dev:arm64 libusb-1.0-0-dev:arm64 libtomlplusplus-dev:arm64  # hal, firmware for arm64
+  libgtest-dev:arm64 libgmock-dev:arm64  # their tests (Eigen, nlohmann-json: arch all, above)
+  debootstrap lintian help2man jq  # tests/package/deb_root_test.sh, lintian, man pages
+)
+arm64_arch=1
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then arm64_arch=0; fi
+# --- end issue 14 ------------------------------------------------------------------------------
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
@@ -28,5 +41,6 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 echo "install-deps: installing ${missing[*]}" >&2
 export DEBIAN_FRONTEND=noninteractive
+if ((arm64_arch == 0)); then $SUDO dpkg --add-architecture arm64; fi  # issue 14
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -96,7 +96,13 @@ TEST(DglogdRun, UnderSystemdOnARealSerialLine) {
     setenv("NOTIFY_SOCKET", (dir / "notify").c_str(), 1);
     setenv("WATCHDOG_USEC", "400000", 1);
     freopen((dir / "stderr").c_str(), "w", stderr);
-    execl(Dglogd().c_str(), Dglogd().c_str(), "--config", config.c_str(), nullptr);
+    // Through the cross build's emulator, if any (cli_runner.hpp TargetCommand).
+    std::vector<std::string> command = testing::TargetCommand(Dglogd());
+    command.insert(command.end(), {"--config", config});
+    std::vector<char*> argv;
+    for (auto& a : command) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
     _exit(127);
   }
   ASSERT_GT(pid, 0);

@@ -31,9 +31,7 @@ using testing::RunCommand;
 std::string Dglogd() {
   return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
 }
-std::string Dgsim() {
-  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
-}
+using testing::Dgsim;
 
 std::string Root() {
   static const std::string root = [] {
@@ -95,8 +93,11 @@ pid_t Spawn(const std::vector<std::string>& args, rlim_t fsize_limit = RLIM_INFI
     }
     freopen("/dev/null", "w", stdout);
     freopen((Root() + "/child-stderr-" + std::to_string(getpid())).c_str(), "w", stderr);
+    // The program through the cross build's emulator, if any (cli_runner.hpp TargetCommand).
+    std::vector<std::string> command = testing::TargetCommand(args[0]);
+    command.insert(command.end(), args.begin() + 1, args.end());
     std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     execv(argv[0], argv.data());
     _exit(127);
@@ -108,6 +109,8 @@ class Faults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     sim_ = new std::string(Root() + "/sim");
+    if (Dgsim().empty())
+      GTEST_SKIP() << "no dgsim: set DGKIT_DGSIM_EXECUTABLE (payload-only build)";
     auto r = RunCommand(Dgsim(), {"--preset", "smoke", "--seed", "3", "--out", *sim_});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string ref = Root() + "/reference";

@@ -24,9 +24,7 @@ using testing::RunCommand;
 std::string Dglogd() {
   return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
 }
-std::string Dgsim() {
-  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
-}
+using testing::Dgsim;
 
 std::string Tmp(const std::string& name) {
   const fs::path p =
@@ -85,6 +83,8 @@ class ReplaySmoke : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     sim_ = new std::string(Tmp("sim"));
+    if (Dgsim().empty())
+      GTEST_SKIP() << "no dgsim: set DGKIT_DGSIM_EXECUTABLE (payload-only build)";
 #ifdef DGKIT_REPLAY_HIL
     // Issue 4, must-show 1: the 10-minute ADIS-300 flight, ADIS16488 at 2460 Hz, u-blox M8 at
     // 10 Hz, PPS, 2 Hz triggers with hot-shoe.

@@ -22,7 +22,10 @@ TEST(SerialImuReplay, EveryMmqgFrameIsLoggedVerbatimAtItsArrival) {
   const fs::path root = fs::temp_directory_path() / ("dgkit_mmqg_" + std::to_string(getpid()));
   fs::remove_all(root);
   const std::string sim = (root / "sim").string(), log_dir = (root / "log").string();
-  auto r = testing::RunCommand(std::string(DGKIT_BINARY_DIR) + "/tools/dgsim",
+  if (testing::Dgsim().empty()) {
+    GTEST_SKIP() << "no dgsim: set DGKIT_DGSIM_EXECUTABLE (payload-only build)";
+  }
+  auto r = testing::RunCommand(testing::Dgsim(),
                                {"--preset", "UAV-MMQG-300", "--seed", "5", "--out", sim});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto p = testing::RunCommand(std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd",
