@@ -13,10 +13,29 @@ set(DGKIT_DEB_DIR ${PROJECT_SOURCE_DIR}/packaging/deb)
 # The default configuration goes to /etc/dglogd (an absolute destination, hence a component of
 # its own: `cmake --install --component dglogd --prefix DIR` never writes to the machine's /etc).
 # CPack stages everything below DESTDIR (CPACK_SET_DESTDIR), so packaging does not either.
+# 0644 in the package (Debian's default for /etc); postinst makes it root:dglogd 0640.
 install(FILES ${PROJECT_SOURCE_DIR}/firmware/config/dglogd.toml DESTINATION /etc/dglogd
-        PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ COMPONENT dglogd-config)
+        COMPONENT dglogd-config)
 install(FILES ${PROJECT_SOURCE_DIR}/common/layouts/mmq-g.assumed.json
         DESTINATION share/dglogd/layouts COMPONENT dglogd)
+
+# Debian's copyright and changelog for each package (/usr/share/doc/PACKAGE/).
+function(dgkit_deb_doc package component)
+  set(dir ${PROJECT_BINARY_DIR}/deb-doc/${package})
+  file(MAKE_DIRECTORY ${dir})
+  string(TIMESTAMP when "%a, %d %b %Y %H:%M:%S +0000" UTC)
+  file(WRITE ${dir}/changelog.Debian
+       "${package} (${PROJECT_VERSION}-${DGKIT_PACKAGE_RELEASE}) unstable; urgency=medium\n\n"
+       "  * Built with CPack from the dgkit tree (docs/packaging.md).\n\n"
+       " -- dgkit engineers <dgkit@example.org>  ${when}\n")
+  execute_process(COMMAND gzip -9nf ${dir}/changelog.Debian)
+  install(FILES ${DGKIT_DEB_DIR}/copyright ${dir}/changelog.Debian.gz
+          DESTINATION share/doc/${package} COMPONENT ${component})
+endfunction()
+dgkit_deb_doc(dgkit-payload dglogd)
+if(TARGET dgkit)
+  dgkit_deb_doc(dgkit-ground ground)
+endif()
 
 # Man pages from the programs' --help and --version (Debian's help2man), when it is installed.
 find_program(DGKIT_HELP2MAN help2man)
@@ -60,11 +79,16 @@ endif()
 
 set(CPACK_PACKAGE_NAME dgkit)
 set(CPACK_PACKAGE_VENDOR "dgkit")
-set(CPACK_PACKAGE_CONTACT "dgkit engineers <dgkit@localhost>")
+set(CPACK_PACKAGE_CONTACT "dgkit engineers <dgkit@example.org>")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_GENERATOR DEB)
 set(CPACK_SET_DESTDIR ON)
+# With DESTDIR staging the prefix is CPACK_INSTALL_PREFIX (not the build's /usr/local).
+set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+# Stripped binaries, as Debian ships them (the build tree keeps its debug info); CMAKE_STRIP is
+# aarch64-linux-gnu-strip in the cross build.
+set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_GROUPING ONE_PER_GROUP)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
@@ -72,7 +96,7 @@ set(CPACK_DEBIAN_PACKAGE_RELEASE ${DGKIT_PACKAGE_RELEASE})
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_COMPRESSION_TYPE xz)
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
 if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
 endif()
@@ -84,13 +108,13 @@ endif()
 
 # dgkit-payload
 set(CPACK_DEBIAN_PAYLOAD_PACKAGE_NAME dgkit-payload)
-set(CPACK_COMPONENT_GROUP_PAYLOAD_DESCRIPTION
+set(CPACK_DEBIAN_PAYLOAD_DESCRIPTION
     "dgkit onboard logger (dglogd) for the UAV payload computer
- dglogd records the payload's IMU (ADIS16488 or a serial IMU), u-blox GNSS receiver, PPS,
- camera triggers and hot-shoe feedback with kernel timestamps into crash-safe .dglog segments.
- The package holds the daemon, its hardened systemd unit, sysusers.d and tmpfiles.d entries
- (the dglogd user, /var/lib/dglogd), udev rules for the device nodes and a commented default
- configuration /etc/dglogd/dglogd.toml.")
+dglogd records the payload's IMU (ADIS16488 or a serial IMU), u-blox GNSS
+receiver, PPS, camera triggers and hot-shoe feedback with kernel timestamps
+into crash-safe .dglog segments. With its hardened systemd unit, sysusers.d
+and tmpfiles.d entries (the dglogd user, /var/lib/dglogd), udev rules for the
+device nodes and a commented default configuration /etc/dglogd/dglogd.toml.")
 # systemd-sysusers and systemd-tmpfiles (postinst) are in Debian 12's systemd package.
 set(CPACK_DEBIAN_PAYLOAD_PACKAGE_DEPENDS "systemd")
 set(CPACK_DEBIAN_PAYLOAD_PACKAGE_RECOMMENDS "udev")
@@ -101,12 +125,13 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 
 # dgkit-ground
 set(CPACK_DEBIAN_GROUND_PACKAGE_NAME dgkit-ground)
-set(CPACK_COMPONENT_GROUP_GROUND_DESCRIPTION
+set(CPACK_DEBIAN_GROUND_DESCRIPTION
     "dgkit ground suite and flight simulator
- dgkit turns dglogd logs into a smoothed position-and-orientation trajectory (GNSS RTK,
- INS/GNSS), calibrates lever arm, boresight and exposure delay over a control field
- (bundle adjustment) and georeferences every image directly; dgsim simulates whole flights
- and writes the truth. With the documentation and man pages.")
+dgkit turns dglogd logs into a smoothed position-and-orientation trajectory
+(GNSS RTK, INS/GNSS), calibrates lever arm, boresight and exposure delay over
+a control field (bundle adjustment) and georeferences every image directly;
+dgsim simulates whole flights and writes the truth. With the documentation
+and man pages.")
 # dgkit report draws its plots with gnuplot and renders the page in headless Chromium.
 set(CPACK_DEBIAN_GROUND_PACKAGE_RECOMMENDS "gnuplot-nox, chromium, fonts-dejavu-core, rtklib")
 

@@ -54,7 +54,7 @@ inline std::string ReadWholeFile(const std::string& path) {
 
 // The argv that runs `program`. A program this tree built (under DGKIT_BINARY_DIR) runs through
 // the cross build's emulator when there is one (CMAKE_CROSSCOMPILING_EMULATOR, e.g.
-// `qemu-aarch64 -L /usr/aarch64-linux-gnu`: without binfmt_misc the kernel cannot exec an arm64
+// `qemu-aarch64 -L /`: without binfmt_misc the kernel cannot exec an arm64
 // ELF); anything else (a host dgsim, system tools) runs as it is.
 inline std::vector<std::string> TargetCommand(const std::string& program) {
   std::vector<std::string> argv;

@@ -19,10 +19,17 @@ set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/${DGKIT_TARGET_TRIPLET}/pkgconfig:/usr/shar
 set(ENV{PKG_CONFIG_PATH} "")
 
 # CTest runs the arm64 test programs (and gtest_discover_tests lists their tests) through
-# qemu-user; -L makes qemu find the arm64 dynamic loader of libc6-arm64-cross. The tests start the
-# dglogd they built through the same emulator (tests/cli_runner.hpp TargetCommand): without
-# binfmt_misc the kernel cannot run an arm64 ELF by itself.
+# qemu-user. The tests start the dglogd they built through the same emulator
+# (tests/cli_runner.hpp TargetCommand): without binfmt_misc the kernel cannot run an arm64 ELF.
+# The dynamic loader: the multiarch libc6:arm64's (/lib/ld-linux-aarch64.so.1, installed with the
+# arm64 -dev packages) with `-L /`, so that it matches the libc the arm64 libraries bring. The
+# loader of libc6-arm64-cross (-L /usr/aarch64-linux-gnu) is another Debian revision of glibc
+# (2.36-8cross1 against 2.36-9+deb12u15 here): mixing the two hangs every pthread_create.
 find_program(DGKIT_QEMU_AARCH64 qemu-aarch64)
 if(DGKIT_QEMU_AARCH64)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${DGKIT_QEMU_AARCH64} -L /usr/${DGKIT_TARGET_TRIPLET})
+  if(EXISTS /lib/ld-linux-aarch64.so.1)
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${DGKIT_QEMU_AARCH64} -L /)
+  else()
+    set(CMAKE_CROSSCOMPILING_EMULATOR ${DGKIT_QEMU_AARCH64} -L /usr/${DGKIT_TARGET_TRIPLET})
+  endif()
 endif()
