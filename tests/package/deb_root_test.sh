@@ -9,9 +9,10 @@
 #  3. installs revision 1 with apt from the local file (its dependencies from the mirror of the
 #     root), checks the user, the directories and their owners, the conffile, and runs
 #     `dglogd --check-config /etc/dglogd/dglogd.toml`;
-#  4. starts the installed dglogd as the dglogd user on the installed default configuration for
-#     3 s and stops it with SIGTERM (a clean exit, a segment with status records), then runs it on
-#     the replay HAL over a dgsim flight: the same record stream as the build tree's dglogd;
+#  4. runs the installed dglogd as the dglogd user: on the installed default configuration (no
+#     device: it writes its run and exits 0), on the replay HAL paced at the real rate for 4 s then
+#     SIGTERM (exit 0, an undamaged log), and at full speed over the same dgsim flight: the same
+#     record streams as the build tree's dglogd;
 #  5. edits the configuration, upgrades to revision 2 (edit kept, no prompt), then to revision 3
 #     (edit kept, the new default beside it as .dpkg-dist);
 #  6. purges: no file of the package, no /etc/dglogd, no /var/lib/dglogd, no dglogd user or group.
@@ -20,6 +21,8 @@
 set -euo pipefail
 
 build=$(cd "${1:?usage: deb_root_test.sh BUILD_DIR}" && pwd)
+# The log reader that checks the logs (default: the build's dgkit).
+dgkit=${DGKIT_DGKIT:-$build/ground/dgkit}
 skip() {
   echo "SKIP: $*"
   exit 77
@@ -161,41 +164,51 @@ if out=$(in_root dglogd --check-config /tmp/bad.toml 2>&1); then fail "a bad con
 echo "$out" | grep -q "^dglogd: /tmp/bad.toml:3:.*'logger.sync_interval_ms'" || fail "bad config said: $out"
 
 # 4. The daemon, as the unit runs it: user dglogd with the device groups, /run/dglogd made for it.
-step "dglogd --config /etc/dglogd/dglogd.toml as dglogd for 3 s, then SIGTERM"
+# On the default configuration (no device) dglogd writes its run and stops at once, exit 0.
+step "dglogd --config /etc/dglogd/dglogd.toml as dglogd (no device configured)"
 mkdir -p "$root/run/dglogd"
 in_root chown dglogd:dglogd /run/dglogd
-chroot --userspec=dglogd:dglogd --groups=dialout,plugdev,spi,gpio "$root" /usr/bin/env -i \
-  PATH=/usr/bin:/bin /usr/bin/dglogd --config /etc/dglogd/dglogd.toml \
-  >"$work/dglogd.out" 2>"$work/dglogd.err" &
-pid=$!
-sleep 3
-kill -0 "$pid" 2>/dev/null || { cat "$work/dglogd.err"; fail "dglogd exited before SIGTERM"; }
-[ -S "$root/run/dglogd/status.sock" ] || fail "no status socket /run/dglogd/status.sock"
-kill -TERM "$pid"
-rc=0
-wait "$pid" || rc=$?
-[ "$rc" -eq 0 ] || { cat "$work/dglogd.err"; fail "dglogd exited $rc after SIGTERM"; }
-runs=$(in_root find /var/lib/dglogd/runs -name '*.dglog' | wc -l)
-[ "$runs" -ge 1 ] || fail "no .dglog segment in /var/lib/dglogd/runs"
+# A simple command (not a function), so that `... &` gives dglogd's own pid (chroot and env exec).
+as_dglogd=(chroot --userspec=dglogd:dglogd --groups=dialout,plugdev,spi,gpio "$root"
+  /usr/bin/env -i PATH=/usr/bin:/bin)
+"${as_dglogd[@]}" /usr/bin/dglogd --config /etc/dglogd/dglogd.toml >"$work/dglogd.out" 2>"$work/dglogd.err" ||
+  { cat "$work/dglogd.err"; fail "dglogd --config on the default exited $?"; }
 segment=$(in_root find /var/lib/dglogd/runs -name '*.dglog' | head -n1)
+[ -n "$segment" ] || fail "no .dglog segment in /var/lib/dglogd/runs"
 [ "$(in_root stat -c %U "$segment")" = dglogd ] || fail "$segment is not owned by dglogd"
-"$build/ground/dgkit" info "$root$segment" --json - >"$work/config-run.json" ||
-  fail "dgkit info on the segment failed"
-status_records=$(jq '[.streams[] | select(.type == "status") | .records] | add // 0' "$work/config-run.json")
-[ "$status_records" -ge 2 ] || fail "$status_records status records in 3 s (one a second expected)"
-step "  exit 0, $(basename "$segment"): $status_records status records; stderr: $(tr '\n' ' ' <"$work/dglogd.err")"
+"$dgkit" info "$root$segment" --json - >"$work/config-run.json" ||
+  fail "dgkit info on $segment failed"
+[ "$(jq .records "$work/config-run.json")" -ge 1 ] || fail "no record in $segment"
+step "  exit 0, $segment: $(jq .records "$work/config-run.json") record(s); $(tr '\n' ' ' <"$work/dglogd.err")"
 
-step "dglogd --replay of a dgsim flight in the root, against the build tree's dglogd"
+# The replay HAL in the root, paced at the real rate: a few seconds, then SIGTERM as systemd stops
+# it: exit 0 and a log without damage.
 "$build/tools/dgsim" --preset smoke --seed 11 --out "$work/sim" >/dev/null 2>&1 || fail "dgsim failed"
 cp -r "$work/sim" "$root/tmp/sim"
 in_root chown -R dglogd:dglogd /tmp/sim
-chroot --userspec=dglogd:dglogd "$root" /usr/bin/env -i PATH=/usr/bin:/bin \
-  /usr/bin/dglogd --replay /tmp/sim --out /var/lib/dglogd/runs/replay >"$work/replay.out" 2>&1 ||
+step "dglogd --replay /tmp/sim --speed 1 as dglogd for 4 s, then SIGTERM"
+"${as_dglogd[@]}" /usr/bin/dglogd --replay /tmp/sim --out /var/lib/dglogd/runs/paced --speed 1 \
+  >"$work/paced.out" 2>&1 &
+pid=$!
+sleep 4
+kill -0 "$pid" 2>/dev/null || { cat "$work/paced.out"; fail "the paced replay ended before 4 s"; }
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$work/paced.out"; fail "dglogd exited $rc after SIGTERM"; }
+"$dgkit" info "$root/var/lib/dglogd/runs/paced" --json - >"$work/paced.json" ||
+  fail "dgkit info: the paced log has damage or cannot be read"
+paced_imu=$(jq '[.streams[] | select(.type == "imu_raw") | .records] | add // 0' "$work/paced.json")
+[ "$paced_imu" -gt 0 ] || fail "no IMU record in the paced replay's log"
+step "  exit 0 after SIGTERM; $(jq .records "$work/paced.json") records ($paced_imu IMU) in $(jq .duration_s "$work/paced.json") s; $(tail -n1 "$work/paced.out")"
+
+step "dglogd --replay of the same flight at full speed, against the build tree's dglogd"
+"${as_dglogd[@]}" /usr/bin/dglogd --replay /tmp/sim --out /var/lib/dglogd/runs/replay >"$work/replay.out" 2>&1 ||
   { cat "$work/replay.out"; fail "dglogd --replay in the root failed"; }
 "$build/firmware/dglogd" --replay "$work/sim" --out "$work/replay-host" >/dev/null 2>&1 ||
   fail "the build tree's dglogd --replay failed"
 streams() {
-  "$build/ground/dgkit" info "$1" --json - |
+  "$dgkit" info "$1" --json - |
     jq -c '[.streams[] | select(.type != "status") | {type, source, records, bytes}]'
 }
 in_root_streams=$(streams "$root/var/lib/dglogd/runs/replay")
