@@ -29,9 +29,7 @@ using testing::RunCommand;
 std::string Dglogd() {
   return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
 }
-std::string Dgsim() {
-  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
-}
+using testing::Dgsim;
 
 std::string Root() {
   static const std::string root = [] {
@@ -96,6 +94,8 @@ class ReplayFaults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     sim_ = new std::string(Root() + "/sim");
+    if (Dgsim().empty())
+      GTEST_SKIP() << "no dgsim: set DGKIT_DGSIM_EXECUTABLE (payload-only build)";
     auto r = RunCommand(Dgsim(), {"--preset", "smoke", "--seed", "5", "--out", *sim_});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto p = RunCommand(Dglogd(), {"--replay", *sim_, "--out", Root() + "/reference"});
@@ -226,8 +226,14 @@ TEST_F(ReplayFaults, SighupIsNotedAndLoggingGoesOn) {
   if (pid == 0) {
     freopen("/dev/null", "w", stdout);
     freopen("/dev/null", "w", stderr);
-    execl(Dglogd().c_str(), Dglogd().c_str(), "--replay", sim_->c_str(), "--out", out.c_str(),
-          "--speed", "40", static_cast<char*>(nullptr));
+    // Through the cross build's emulator, if any (cli_runner.hpp TargetCommand).
+    std::vector<std::string> command = testing::TargetCommand(Dglogd());
+    for (const char* a : {"--replay", sim_->c_str(), "--out", out.c_str(), "--speed", "40"})
+      command.emplace_back(a);
+    std::vector<char*> argv;
+    for (auto& a : command) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
     _exit(127);
   }
   // The replay of 142 s at 40x takes ~3.5 s; two hang-ups inside it.
