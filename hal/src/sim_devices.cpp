@@ -33,8 +33,32 @@ void SimByteStream::Inject(MonoTime arrival, std::vector<uint8_t> bytes) {
 }
 
 void SimByteStream::Unplug(MonoTime from, MonoTime to) {
-  unplug_from_ = from.ns;
-  unplug_to_ = to.ns;
+  if (to.ns <= from.ns) return;
+  unplugs_.emplace_back(from.ns, to.ns);
+  std::sort(unplugs_.begin(), unplugs_.end());
+  std::vector<std::pair<int64_t, int64_t>> merged;
+  for (const auto& w : unplugs_) {
+    if (!merged.empty() && w.first <= merged.back().second) {
+      merged.back().second = std::max(merged.back().second, w.second);
+    } else {
+      merged.push_back(w);
+    }
+  }
+  unplugs_ = std::move(merged);
+}
+
+const std::pair<int64_t, int64_t>* SimByteStream::UnpluggedAt(int64_t t) const {
+  auto it = std::upper_bound(unplugs_.begin(), unplugs_.end(), t,
+                             [](int64_t v, const auto& w) { return v < w.first; });
+  if (it == unplugs_.begin()) return nullptr;
+  --it;
+  return t < it->second ? &*it : nullptr;
+}
+
+int64_t SimByteStream::NextUnplugAfter(int64_t t) const {
+  auto it = std::upper_bound(unplugs_.begin(), unplugs_.end(), t,
+                             [](int64_t v, const auto& w) { return v < w.first; });
+  return it == unplugs_.end() ? INT64_MAX : it->first;
 }
 
 bool SimByteStream::exhausted() const {
@@ -46,14 +70,15 @@ Result<size_t> SimByteStream::Read(std::span<uint8_t> buffer, int64_t timeout_ns
   if (!open_) return Status::Error(name_ + ": device not open");
   MonoTime wake = clock_->Now() + timeout_ns;
   if (!pending_.empty()) wake = std::min(wake, MonoTime{pending_.begin()->first});
-  if (clock_->Now().ns < unplug_from_) wake = std::min(wake, MonoTime{unplug_from_});
+  if (const int64_t next = NextUnplugAfter(clock_->Now().ns); next != INT64_MAX)
+    wake = std::min(wake, MonoTime{next});
   clock_->SleepUntil(wake);
   const MonoTime now = clock_->Now();
   *capture = now;
-  if (now.ns >= unplug_from_ && now.ns < unplug_to_) {
+  if (const auto* w = UnpluggedAt(now.ns)) {
     // The device vanished: what it would have sent meanwhile is lost, as on a real unplug.
-    while (!pending_.empty() && pending_.begin()->first < unplug_to_)
-      pending_.erase(pending_.begin());
+    const int64_t until = w->second;
+    while (!pending_.empty() && pending_.begin()->first < until) pending_.erase(pending_.begin());
     partial_ = 0;
     open_ = false;
     return Status::Error(name_ + ": hang-up");
@@ -89,8 +114,7 @@ Status SimByteStream::SetBaud(uint32_t baud) {
 }
 
 Status SimByteStream::Reopen() {
-  const int64_t now = clock_->Now().ns;
-  if (now >= unplug_from_ && now < unplug_to_)
+  if (UnpluggedAt(clock_->Now().ns) != nullptr)
     return Status::Error(name_ + ": open: no such device");
   open_ = true;
   return Status::Ok();

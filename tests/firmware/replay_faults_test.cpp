@@ -141,6 +141,11 @@ kind = "disk_low"
 at_s = 90.0
 duration_s = 10.0
 free_mb = 300
+
+[[fault]]
+kind = "gnss_unplug"
+at_s = 110.0
+duration_s = 3.0
 )");
   auto p =
       RunCommand(Dglogd(), {"--replay", *sim_, "--out", Root() + "/faulted", "--faults", faults});
@@ -149,7 +154,7 @@ free_mb = 300
 
   // The schedule is in the header, with the absolute windows.
   const nlohmann::json& f = got.metadata["replay"]["faults"];
-  ASSERT_EQ(f.size(), 4u);
+  ASSERT_EQ(f.size(), 5u);
   const int64_t unplug_from = f[0]["from_mono_ns"], unplug_to = f[0]["to_mono_ns"];
   const int64_t pps_from = f[2]["from_mono_ns"], pps_to = f[2]["to_mono_ns"];
   EXPECT_EQ(unplug_to - unplug_from, 5'000'000'000);
@@ -158,6 +163,7 @@ free_mb = 300
   // Each fault is visible: notes, the reconnect counter, the clock's holdover flag.
   EXPECT_TRUE(AnyNoteHas(got, "device lost"));
   EXPECT_TRUE(AnyNoteHas(got, "reconnected after a gap of 5.000 s"));
+  EXPECT_TRUE(AnyNoteHas(got, "reconnected after a gap of 3.000 s"));  // the second unplug
   EXPECT_TRUE(AnyNoteHas(got, "4096 bytes outside UBX frames"));
   EXPECT_TRUE(AnyNoteHas(got, "disk nearly full: 300 MiB free"));
   EXPECT_TRUE(AnyNoteHas(got, "disk space back to"));
@@ -165,7 +171,7 @@ free_mb = 300
   ASSERT_TRUE(got.last_status.has_value());
   uint32_t reconnects = 0;
   for (const auto& s : got.last_status->sources) reconnects += s.reconnects;
-  EXPECT_EQ(reconnects, 1u);
+  EXPECT_EQ(reconnects, 2u);
   bool holdover = false;
   for (const auto& c : got.clock_sync) {
     const int64_t t = c["capture"];
@@ -177,9 +183,11 @@ free_mb = 300
 
   // Nothing lost outside the windows. The u-blox stream is re-configured after the reconnect
   // (at most 1 s of answers), so its window is [unplug_from, unplug_to + 1 s).
+  const int64_t unplug2_from = f[4]["from_mono_ns"], unplug2_to = f[4]["to_mono_ns"];
   const auto outside = [&](const Rec& r) {
     if (r.type == log::RecordType::kGnssRaw) {
-      return r.capture < unplug_from || r.capture >= unplug_to + 1'000'000'000;
+      return (r.capture < unplug_from || r.capture >= unplug_to + 1'000'000'000) &&
+             (r.capture < unplug2_from || r.capture >= unplug2_to + 1'000'000'000);
     }
     if (r.type == log::RecordType::kGpioEvent && r.source == 3) {  // the PPS line
       return r.capture < pps_from || r.capture >= pps_to;

@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dgkit/common/adis16488.hpp"
@@ -88,6 +89,7 @@ class SimByteStream final : public ByteStream {
     on_write_ = std::move(fn);
   }
   // Simulates an unplug from `from` until `to`: reads fail in between, Reopen fails until `to`.
+  // May be called for several windows (a soak's schedule); overlapping windows merge.
   void Unplug(MonoTime from, MonoTime to);
   bool exhausted() const override;
   uint32_t baud() const { return baud_; }
@@ -100,7 +102,11 @@ class SimByteStream final : public ByteStream {
   std::string name_;
   uint32_t baud_ = 9600;
   bool open_ = true;
-  int64_t unplug_from_ = INT64_MAX, unplug_to_ = INT64_MIN;
+  // The unplug window containing `t`, or null; the start of the next window after `t` or
+  // INT64_MAX.
+  const std::pair<int64_t, int64_t>* UnpluggedAt(int64_t t) const;
+  int64_t NextUnplugAfter(int64_t t) const;
+  std::vector<std::pair<int64_t, int64_t>> unplugs_;  // [from, to), sorted, disjoint
 };
 
 // ADIS16488 register-level emulator behind SpiBus: paging, pipelined 16-bit reads (the answer
