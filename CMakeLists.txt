@@ -27,6 +27,12 @@ if(DGKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# ThreadSanitizer (the tsan preset, tools/sanitize.sh: the firmware's threaded tests). Not with ASan.
+option(DGKIT_TSAN "Build with ThreadSanitizer" OFF)
+if(DGKIT_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

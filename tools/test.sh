@@ -10,3 +10,11 @@ cmake --build --preset release -j "$jobs"
 args=(--preset release -j "$jobs")
 if [ -n "${DGKIT_TEST_LABELS:-}" ]; then args+=(-L "$DGKIT_TEST_LABELS"); fi
 ctest "${args[@]}"
+
+# Issue 14 (docs/robustness.md): the whole suite under ASan + UBSan and the firmware's threaded
+# tests under TSan (tools/sanitize.sh), then a fuzz smoke run of every libFuzzer target
+# (tools/fuzz.sh, DGKIT_FUZZ_SMOKE_S seconds each, default 15). DGKIT_TEST_LABELS skips both.
+if [ -z "${DGKIT_TEST_LABELS:-}" ]; then
+  SANITIZE_JOBS=$jobs tools/sanitize.sh asan tsan
+  FUZZ_JOBS=$jobs tools/fuzz.sh "${DGKIT_FUZZ_SMOKE_S:-15}"
+fi

@@ -66,7 +66,8 @@ struct Reader {
     return true;
   }
   bool Imu(const toml::table& t, PayloadImu* imu, const std::string& prefix) {
-    for (auto&& [k, node] : t) {
+    for (auto&& [k, value] : t) {
+      const toml::node& node = value;  // clang 14 cannot capture a structured binding
       const std::string key = std::string(k.str());
       const std::string full = prefix + key;
       double v = 0;
