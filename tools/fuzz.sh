@@ -25,7 +25,7 @@ done
 
 bin=build/fuzz
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "${FUZZ_JOBS:-2}" --target "${targets[@]}" dgsim log_fuzz_seeds \
+cmake --build --preset fuzz -j "${FUZZ_JOBS:-2}" --target "${targets[@]}" log_fuzz_seeds \
   >"$bin/fuzz-build.log" 2>&1 || { tail -n 30 "$bin/fuzz-build.log" >&2; exit 1; }
 
 # Generated seeds (not committed): slices of a short dgsim flight and of the real data.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The generated seed corpora of the fuzz targets (tools/fuzz.sh; docs/robustness.md): small
-# slices of a dgsim smoke flight and of the real data (../shared/data), each file prefixed with
-# the target's kind byte ('0' + k, tests/fuzz/*_fuzz.cpp). Made once into BIN/seeds/<target>
-# (BIN = the fuzz build dir); nothing here is committed. Missing inputs are skipped with a line.
+# slices of a dgsim smoke flight (build/release's dgsim) and of the real data (../shared/data),
+# each file prefixed with the target's kind byte ('0' + k, tests/fuzz/*_fuzz.cpp). Made once into
+# BIN/seeds/<target> (BIN = the fuzz build dir); nothing here is committed. Missing inputs are
+# skipped with a line.
 #   tools/fuzz_seeds.sh BIN
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -46,10 +47,12 @@ seed photo_fuzz 4 tests/photo/data/dbat_sxb/w-op0-with-orient-pmexport.txt 8192
 # Logs: log_fuzz_seeds writes small valid logs.
 [ -x "$bin/tests/log_fuzz_seeds" ] && "$bin/tests/log_fuzz_seeds" "$out/log_reader_fuzz" >/dev/null
 
-# A dgsim smoke flight (the fuzz build's dgsim).
+# A dgsim smoke flight (the release build's dgsim: tools/test.sh builds it before the fuzz smoke;
+# DGSIM=path to use another).
 sim=$bin/seed-sim
-if [ -x "$bin/tools/dgsim" ]; then
-  [ -f "$sim/scenario.toml" ] || "$bin/tools/dgsim" --preset smoke --out "$sim" >/dev/null
+dgsim=${DGSIM:-build/release/tools/dgsim}
+if [ -x "$dgsim" ]; then
+  [ -f "$sim/scenario.toml" ] || "$dgsim" --preset smoke --out "$sim" >/dev/null
   raw ubx_fuzz "$sim/devices/ublox.bin" 8192
   seed gnss_fuzz 2 "$sim/devices/ublox.bin" 16384
   seed gnss_fuzz 0 "$sim/base/base.obs" 16384
@@ -62,6 +65,6 @@ if [ -x "$bin/tools/dgsim" ]; then
   seed pos_fuzz 6 "$sim/photo/frame.toml"
   seed calib_fuzz 2 "$sim/images.csv" 4096
 else
-  echo "fuzz_seeds: no $bin/tools/dgsim, the dgsim seeds are skipped" >&2
+  echo "fuzz_seeds: no $dgsim, the dgsim seeds are skipped" >&2
 fi
 touch "$out/.done"

@@ -24,10 +24,16 @@ endif()
 #   build/gnss-fuzz/tests/gnss_fuzz CORPUS_DIR -max_total_time=60 -max_len=100000
 # The GNSS sources are compiled into the target so they carry the fuzzer's instrumentation.
 if(DGKIT_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND TARGET dgkit_gnss)
-  get_target_property(DGKIT_GNSS_FUZZ_SOURCES dgkit_gnss SOURCES)
-  add_executable(gnss_fuzz gnss/gnss_fuzz.cpp ${DGKIT_GNSS_FUZZ_SOURCES})
-  target_include_directories(gnss_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/ground/gnss/include)
-  target_link_libraries(gnss_fuzz PRIVATE dgkit::common Eigen3::Eigen GeographicLib::GeographicLib)
+  if(CMAKE_CXX_FLAGS MATCHES "fuzzer-no-link")
+    # The `fuzz` preset instruments the whole tree (tools/fuzz.sh): the library is enough.
+    add_executable(gnss_fuzz gnss/gnss_fuzz.cpp)
+    target_link_libraries(gnss_fuzz PRIVATE dgkit::gnss)
+  else()
+    get_target_property(DGKIT_GNSS_FUZZ_SOURCES dgkit_gnss SOURCES)
+    add_executable(gnss_fuzz gnss/gnss_fuzz.cpp ${DGKIT_GNSS_FUZZ_SOURCES})
+    target_include_directories(gnss_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/ground/gnss/include)
+    target_link_libraries(gnss_fuzz PRIVATE dgkit::common Eigen3::Eigen GeographicLib::GeographicLib)
+  endif()
   target_compile_options(gnss_fuzz PRIVATE -fsanitize=fuzzer,address,undefined
                                            -fno-sanitize-recover=all)
   target_link_options(gnss_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
