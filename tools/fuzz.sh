@@ -8,6 +8,7 @@
 # executions, cov and ft (libFuzzer's final figures), new corpus units, and the crash file if one
 # was found (the run of that target stops there; the script exits 1 at the end). The fuzzer's
 # own output is in build/fuzz/logs/<target>.log. FUZZ_JOBS (default 2) is the build's -j.
+# Under FUZZ_NICE=1 the fuzzers run under `nice -n 19` (long runs on a shared machine).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ $# -lt 1 ] || ! [[ $1 =~ ^[0-9]+$ ]]; then
@@ -24,9 +25,11 @@ for t in "${targets[@]}"; do
 done
 
 bin=build/fuzz
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "${FUZZ_JOBS:-2}" --target "${targets[@]}" log_fuzz_seeds \
-  >"$bin/fuzz-build.log" 2>&1 || { tail -n 30 "$bin/fuzz-build.log" >&2; exit 1; }
+if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then  # FUZZ_NO_BUILD=1: run what is built (another build runs)
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "${FUZZ_JOBS:-2}" --target "${targets[@]}" log_fuzz_seeds \
+    >"$bin/fuzz-build.log" 2>&1 || { tail -n 30 "$bin/fuzz-build.log" >&2; exit 1; }
+fi
 
 # Generated seeds (not committed): slices of a short dgsim flight and of the real data.
 tools/fuzz_seeds.sh "$bin"
@@ -42,8 +45,10 @@ for t in "${targets[@]}"; do
   for d in "tests/fuzz/seeds/$t" "$bin/seeds/$t"; do [ -d "$d" ] && dirs+=("$d"); done
   log=$bin/logs/$t.log
   rc=0
+  nice=()
+  [ "${FUZZ_NICE:-0}" = 1 ] && nice=(nice -n 19)
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
-    "$bin/tests/$t" "${dirs[@]}" -max_total_time="$seconds" -max_len="${max_len[$t]:-16384}" \
+    "${nice[@]}" "$bin/tests/$t" "${dirs[@]}" -max_total_time="$seconds" -max_len="${max_len[$t]:-16384}" \
     -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$bin/crashes/$t-" \
     >"$log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)

@@ -53,11 +53,10 @@ sim=$bin/seed-sim
 dgsim=${DGSIM:-build/release/tools/dgsim}
 if [ -x "$dgsim" ]; then
   [ -f "$sim/scenario.toml" ] || "$dgsim" --preset smoke --out "$sim" >/dev/null
-  raw ubx_fuzz "$sim/devices/ublox.bin" 8192
-  seed gnss_fuzz 2 "$sim/devices/ublox.bin" 16384
+  raw ubx_fuzz "$sim/devices/ublox.ubx" 8192
+  seed gnss_fuzz 2 "$sim/devices/ublox.ubx" 16384
   seed gnss_fuzz 0 "$sim/base/base.obs" 16384
   seed gnss_fuzz 1 "$sim/base/base.nav" 16384
-  raw imu_serial_fuzz "$sim/devices/imu_mmqg.bin" 4096
   seed photo_fuzz 0 "$sim/photo/camera.toml"
   seed photo_fuzz 1 "$sim/photo/measurements.csv" 4096
   seed photo_fuzz 2 "$sim/photo/points.csv" 4096
@@ -65,6 +64,6 @@ if [ -x "$dgsim" ]; then
   seed pos_fuzz 6 "$sim/photo/frame.toml"
   seed calib_fuzz 2 "$sim/images.csv" 4096
 else
-  echo "fuzz_seeds: no $dgsim, the dgsim seeds are skipped" >&2
+  echo "fuzz_seeds: no $dgsim, the dgsim seeds are skipped (made on a later run)" >&2
 fi
-touch "$out/.done"
+if [ -f "$sim/scenario.toml" ]; then touch "$out/.done"; fi

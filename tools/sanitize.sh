@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The sanitizer stages of CI (docs/robustness.md, "Sanitizers"), called by tools/test.sh:
-#   tools/sanitize.sh asan   the whole suite under ASan + UBSan (the `asan` preset, gcc, -O1 -g,
-#                            -fno-sanitize-recover=all: the first error ends the test, failed)
+#   tools/sanitize.sh asan   the whole suite under ASan + UBSan: the `fuzz` preset's build (clang,
+#                            -O1 -g, -fno-sanitize-recover=all: the first report ends the test,
+#                            failed), the same build tools/fuzz.sh runs its targets from, so CI
+#                            compiles the tree once for both
 #   tools/sanitize.sh tsan   the firmware's threaded tests under TSan (the `tsan` preset)
 #   tools/sanitize.sh        both
 # Each stage prints its build and test times. SANITIZE_JOBS (default nproc) is the -j.
@@ -27,11 +29,11 @@ for stage in "${stages[@]}"; do
   case $stage in
     asan)
       t0=$(stamp)
-      cmake --preset asan >/dev/null
-      cmake --build --preset asan -j "$jobs" >build/asan-build.log 2>&1 ||
+      cmake --preset fuzz >/dev/null
+      cmake --build --preset fuzz -j "$jobs" >build/asan-build.log 2>&1 ||
         { tail -n 40 build/asan-build.log >&2; exit 1; }
       t1=$(stamp)
-      ctest --preset asan -j "$jobs"
+      ctest --preset fuzz -j "$jobs"
       t2=$(stamp)
       echo "sanitize asan: build $((t1 - t0)) s, ctest $((t2 - t1)) s"
       ;;

@@ -1,4 +1,5 @@
 #include "dgkit/firmware/config.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -397,7 +398,7 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& pat
     c.resolved_json = ConfigToJson(c);
     return c;
   } catch (const toml::parse_error& e) {
-    return Status::Error(Where(path, e.source()) + ": " + std::string(e.description()));
+    return Status::Error(Where(path, e.source()) + ": " + OneLine(e.description()));
   } catch (const Rejected& r) {
     return Status::Error(r.message);
   }

@@ -1,4 +1,5 @@
 #include "dgkit/firmware/replay.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <charconv>
 #include <filesystem>
@@ -183,7 +184,7 @@ Result<ReplayInput> LoadDgsimOutput(const std::string& dir) {
   } catch (const toml::parse_error& e) {
     std::ostringstream msg;
     msg << scenario << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-        << e.description();
+        << OneLine(e.description());
     return Status::Error(msg.str());
   }
   if (Status st = LoadGpioEdges(dir + "/devices/gpio_edges.csv", &in); !st.ok()) return st;

@@ -73,6 +73,9 @@ TEST(CalibrationFile, BadInputIsNamed) {
     EXPECT_NE(r.status().message().find(msg), std::string::npos) << r.status().message();
     EXPECT_EQ(r.status().message().rfind(path, 0), 0u) << r.status().message();
   };
+  // Found by calib_fuzz (docs/robustness.md): a TOML syntax error quoting a newline is one line
+  // (the newline written as \n).
+  expect_error("dt_estimated = true", "dt_estimated = tru", "\\n");
   expect_error("dt_s = ", "dt_x = ", "key 'dt_s' missing");
   expect_error("r_b_cam_m = [", "r_b_cam_m = [1.0, ", "key 'r_b_cam_m': expected an array of 3");
   expect_error("mount = \"nadir\"", "mount = \"oblique\"", "not a known mount");

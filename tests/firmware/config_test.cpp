@@ -66,6 +66,15 @@ std::string ErrorOf(const std::string& text) {
   return c.ok() ? "" : c.message();
 }
 
+// Found by config_fuzz (docs/robustness.md): toml++'s description quotes what it saw, newline
+// included, so a message spanned two lines; it is one line now, the newline written as \n.
+TEST(Config, FuzzParseErrorIsOneLine) {
+  const std::string m = ErrorOf(Edit("check_devices = false", "check_devices = fals"));
+  EXPECT_EQ(m.rfind("dglogd.toml:6:", 0), 0u) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  EXPECT_NE(m.find("\\n"), std::string::npos) << m;
+}
+
 TEST(Config, ValidFileLoadsWithDefaults) {
   auto c = ParseConfig(kValid, "dglogd.toml");
   ASSERT_TRUE(c.ok()) << c.message();

@@ -55,9 +55,13 @@ inline std::string WriteTemp(std::string_view name, std::string_view text) {
 inline void CheckRefusal(const Status& st, const std::string& path) {
   if (st.ok()) return;
   const std::string& m = st.message();
+  // A failing refusal is printed before the trap (the crash report shows what it was).
+  const std::string base = path.substr(path.find_last_of('/') + 1);
+  if (m.empty() || m.find('\n') != std::string::npos || m.find(base) == std::string::npos)
+    std::fprintf(stderr, "refusal breaks the rule (one line naming %s): [%s]\n", base.c_str(),
+                 m.c_str());
   FUZZ_CHECK(!m.empty());
   FUZZ_CHECK(m.find('\n') == std::string::npos);
-  const std::string base = path.substr(path.find_last_of('/') + 1);
   FUZZ_CHECK(m.find(base) != std::string::npos);
 }
 

@@ -132,6 +132,31 @@ TEST_F(InsSmokeErrorFree, IncrementTextRoundTrip) {
   EXPECT_TRUE(back->gaps.empty());
 }
 
+// Found by pos_fuzz (docs/robustness.md): a time of -1e300 s saturated the nanosecond count and
+// the next interval overflowed int64 (UBSan); times outside the GPS range are now refused.
+TEST(InsImuText, FuzzTimeOutsideTheGpsRangeIsRefused) {
+  const std::string dir = TempDir("fuzzimu");
+  const std::string p = dir + "/imu.txt";
+  std::ofstream(p) << "-1e300 0 0 0 0 0 -0.049\n100.005 0 0 0 0 0 -0.049\n";
+  auto r = ReadIncrementText(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find(p + ":1: field 1 (time): -1e300 s is not a GPS time"),
+            std::string::npos)
+      << r.message();
+  std::ofstream(p) << "100.000 0 0 0 0 0 -0.049\n1e19 0 0 0 0 0 -0.049\n";
+  r = ReadRateText(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find(p + ":2: field 1 (time)"), std::string::npos) << r.message();
+  ImuTextOptions week;
+  week.gps_week = 2400;
+  std::ofstream(p) << "604800.5 0 0 0 0 0 -0.049\n";
+  r = ReadIncrementText(p, week);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("not a GPS time of week"), std::string::npos) << r.message();
+  std::ofstream(p) << "604799.5 0 0 0 0 0 -0.049\n";
+  EXPECT_TRUE(ReadIncrementText(p, week).ok());
+}
+
 TEST(InsImuText, BadInputIsNamed) {
   const std::string dir = TempDir("badimu");
   const std::string p = dir + "/imu.txt";

@@ -11,6 +11,7 @@
 
 #include <toml++/toml.h>
 
+#include "dgkit/common/one_line.hpp"
 #include "dgkit/common/serial_imu_frame.hpp"
 #include "dgkit/common/time.hpp"
 
@@ -535,11 +536,8 @@ dgkit::Result<Scenario> LoadScenarioFile(const std::string& path) {
   try {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    std::string what(e.description());
-    for (char& ch : what)
-      if (ch == '\n') ch = ' ';
     return dgkit::Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                                ": parse error: " + what);
+                                ": parse error: " + dgkit::OneLine(e.description()));
   }
   std::string preset = "UAV-ADIS-300";
   int preset_line = 1;

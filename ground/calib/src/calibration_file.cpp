@@ -1,5 +1,6 @@
 // The calibration file (docs/calib.md §1).
 #include "dgkit/calib/calibration_file.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -68,7 +69,7 @@ Result<SystemCalibration> ReadCalibration(const std::string& path) {
     tbl = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                         std::string(e.description()));
+                         OneLine(e.description()));
   }
   Reader r{path, tbl};
   SystemCalibration cal;

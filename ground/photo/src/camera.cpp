@@ -1,5 +1,6 @@
 // Camera model and camera TOML (docs/photo.md §1).
 #include "dgkit/photo/camera.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <toml++/toml.h>
 
@@ -213,7 +214,7 @@ Result<Camera> LoadCameraToml(const std::string& path) {
     t = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                         ": parse error: " + std::string(e.description()));
+                         ": parse error: " + OneLine(e.description()));
   } catch (const std::exception& e) {
     return Status::Error(path + ": cannot read: " + e.what());
   }

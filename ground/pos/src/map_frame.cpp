@@ -1,5 +1,6 @@
 // The mapping frame m (docs/pos.md, "The mapping frame").
 #include "dgkit/pos/map_frame.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -78,7 +79,7 @@ Result<MapFrame> ReadMapFrame(const std::string& path) {
     tbl = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                         std::string(e.description()));
+                         OneLine(e.description()));
   }
   double v[3];
   const char* keys[3] = {"origin_lat_deg", "origin_lon_deg", "origin_h_m"};

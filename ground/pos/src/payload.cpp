@@ -1,5 +1,6 @@
 // The payload file (docs/pos.md).
 #include "dgkit/pos/payload.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -119,7 +120,7 @@ Result<Payload> ReadPayload(const std::string& path) {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                         ": parse error: " + std::string(e.description()));
+                         ": parse error: " + OneLine(e.description()));
   }
   Payload p;
   p.path = path;
@@ -203,7 +204,7 @@ Result<PayloadImu> ReadImuTable(const std::string& path) {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                         ": parse error: " + std::string(e.description()));
+                         ": parse error: " + OneLine(e.description()));
   }
   Reader r{path, {}};
   PayloadImu imu;
