@@ -234,6 +234,8 @@ Result<nlohmann::json> ParseMetadata(std::string_view metadata_json) {
   } catch (const nlohmann::json::parse_error& e) {
     return Status::Error("metadata JSON invalid at byte " + std::to_string(e.byte) + ": " +
                          e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number too large: out_of_range
+    return Status::Error(std::string("metadata JSON invalid: ") + e.what());
   }
 }
 

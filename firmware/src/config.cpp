@@ -400,7 +400,7 @@ Result<DaemonConfig> ParseConfig(const std::string& text, const std::string& pat
   } catch (const toml::parse_error& e) {
     return Status::Error(Where(path, e.source()) + ": " + OneLine(e.description()));
   } catch (const Rejected& r) {
-    return Status::Error(r.message);
+    return Status::Error(OneLine(r.message));  // values quoted from the file may hold a newline
   }
 }
 

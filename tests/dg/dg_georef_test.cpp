@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 #include "dg_test_util.hpp"
@@ -187,6 +188,29 @@ TEST(DgGeoref, CovarianceFileRoundTripsAndBadOnesAreNamed) {
   EXPECT_NE(bad.message().find("calibration_covariance: expected an array of 49"),
             std::string::npos)
       << bad.message();
+  // Found by photo_fuzz (docs/robustness.md): JSON that is not an object, or an image whose
+  // time is not a number, threw nlohmann's type_error out of the reader (std::terminate).
+  for (const char* text :
+       {"2", R"(["dgkit-eop-covariance"])", R"({"format": 7, "calibration_covariance": []})"}) {
+    std::ofstream(path) << text;
+    auto r2 = ReadEopCovariance(path);
+    ASSERT_FALSE(r2.ok()) << text;
+    EXPECT_EQ(r2.message().rfind(path + ": ", 0), 0u) << r2.message();
+  }
+  {
+    std::string text;
+    ASSERT_TRUE(WriteEopCovariance(path, r.value()).ok());
+    std::ifstream in(path);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    const size_t at = text.find("\"t_exposure_gps_s\":");
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + std::string("\"t_exposure_gps_s\":").size(), "\"x\",\"unused\":");
+    std::ofstream(path) << text;
+    auto r3 = ReadEopCovariance(path);
+    ASSERT_FALSE(r3.ok());
+    EXPECT_NE(r3.message().find("images[0].t_exposure_gps_s: not a number"), std::string::npos)
+        << r3.message();
+  }
   std::remove(path.c_str());
 }
 

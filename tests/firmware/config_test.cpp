@@ -73,6 +73,10 @@ TEST(Config, FuzzParseErrorIsOneLine) {
   EXPECT_EQ(m.rfind("dglogd.toml:6:", 0), 0u) << m;
   EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   EXPECT_NE(m.find("\\n"), std::string::npos) << m;
+  // A quoted value holding a newline (a TOML escape) is one line too.
+  const std::string v = ErrorOf(Edit("model = \"ublox6\"", "model = \"ublox\\n6\""));
+  EXPECT_NE(v.find("key 'gnss.model': 'ublox\\n6' is not one of"), std::string::npos) << v;
+  EXPECT_EQ(v.find('\n'), std::string::npos) << v;
 }
 
 TEST(Config, ValidFileLoadsWithDefaults) {

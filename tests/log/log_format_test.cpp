@@ -187,6 +187,11 @@ TEST(LogFormat, MetadataParsing) {
   auto bad = ParseMetadata(R"({"a":})");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("at byte 6"), std::string::npos) << bad.message();
+  // The same uncaught out_of_range calib_fuzz found in the report's JSON reader
+  // (docs/robustness.md): a number too large for a double.
+  auto huge = ParseMetadata(R"({"a":4e444444})");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_EQ(huge.message().rfind("metadata JSON invalid", 0), 0u) << huge.message();
   auto deep = ParseMetadata("{\"a\":" + std::string(100000, '[') + std::string(100000, ']') + "}");
   ASSERT_FALSE(deep.ok());
   EXPECT_NE(deep.message().find("nested deeper than 128"), std::string::npos);

@@ -260,6 +260,24 @@ TEST(PosFiles, CsvBadRowsAreNamedByFileAndLine) {
   EXPECT_NE(r.message().find(":1: no column 'lon_deg'"), std::string::npos) << r.message();
 }
 
+// Found by pos_fuzz (docs/robustness.md): a time of -1e300 s saturated the nanosecond count and
+// the velocity differences overflowed int64 (UBSan); times outside the GPS range are refused.
+TEST(PosFiles, FuzzCsvTimeOutsideTheGpsRangeIsRefused) {
+  const std::string path = Tmp("fuzz_time.csv");
+  std::ofstream(path) << "t_gps_s,lat_deg,lon_deg,h_m\n1451602000,23,120,10\n-1e300,23,120,10\n";
+  auto r = ReadCsv(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find(path + ":3: field 't_gps_s': -1e300 s is not a GPS time"),
+            std::string::npos)
+      << r.message();
+  CsvColumns week;
+  week.gps_week = 2400;
+  std::ofstream(path) << "t_gps_s,lat_deg,lon_deg,h_m\n604800,23,120,10\n";
+  r = ReadCsv(path, week);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("not a GPS time of week"), std::string::npos) << r.message();
+}
+
 TEST(PosFiles, SbetRoundTrip) {
   ConstantMotion m;
   m.t0 = FromWeekTowSeconds(1315, 300000.0);

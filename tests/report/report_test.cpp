@@ -151,6 +151,12 @@ TEST(ReportInputs, FilesThatDoNotParseNameTheByte) {
   auto c = ReadCalibrate(dir + "/absent.json");
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.message(), dir + "/absent.json: cannot open");
+  // Found by calib_fuzz (docs/robustness.md): a number too large for a double is nlohmann's
+  // out_of_range, which was not caught (std::terminate); now a refusal naming the file.
+  reporttest::WriteText(dir + "/huge.json", "{\"count\": 4e444444}");
+  auto h = ReadCalibrate(dir + "/huge.json");
+  ASSERT_FALSE(h.ok());
+  EXPECT_EQ(h.message().rfind(dir + "/huge.json: not JSON", 0), 0u) << h.message();
 }
 
 TEST(ReportJson, TablesEqualTheInputs) {

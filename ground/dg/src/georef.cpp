@@ -244,7 +244,8 @@ Result<EopCovarianceFile> ReadEopCovariance(const std::string& path) {
     }
     return Status::Ok();
   };
-  if (j.value("format", "") != "dgkit-eop-covariance")
+  if (!j.is_object()) return Status::Error(path + ": not a JSON object");
+  if (!j.contains("format") || !j["format"].is_string() || j["format"] != "dgkit-eop-covariance")
     return Status::Error(path + ": key 'format': not \"dgkit-eop-covariance\"");
   EopCovarianceFile out;
   std::vector<double> v;
@@ -259,9 +260,12 @@ Result<EopCovarianceFile> ReadEopCovariance(const std::string& path) {
     const auto& im = j["images"][i];
     const std::string where = "images[" + std::to_string(i) + "]";
     EopCovarianceFile::Image x;
+    if (!im.is_object()) return Status::Error(path + ": " + where + ": not a JSON object");
     if (!im.contains("image_id") || !im["image_id"].is_string())
       return Status::Error(path + ": " + where + ": no 'image_id'");
     x.image_id = im["image_id"].get<std::string>();
+    if (im.contains("t_exposure_gps_s") && !im["t_exposure_gps_s"].is_number())
+      return Status::Error(path + ": " + where + ".t_exposure_gps_s: not a number");
     x.t_exposure_gps_s = im.value("t_exposure_gps_s", 0.0);
     if (!im.contains("jacobian") || !im.contains("pos_covariance"))
       return Status::Error(path + ": " + where + ": needs 'jacobian' and 'pos_covariance'");

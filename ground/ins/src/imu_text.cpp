@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "dgkit/common/gps_seconds.hpp"
+
 namespace dgkit::ins {
 
 namespace {
@@ -27,9 +29,6 @@ std::vector<std::string> Tokens(const std::string& line) {
   if (!cur.empty()) out.push_back(cur);
   return out;
 }
-
-// Times past this (year 2265) are refused: 9e9 s in ns, and the difference of two, fit in int64.
-constexpr double kMaxGpsSeconds = 9e9;
 
 bool ParseNum(const std::string& s, double* v) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
@@ -60,11 +59,7 @@ Result<io::ImuSeries> ReadSeven(const std::string& path, const ImuTextOptions& o
         return Status::Error(path + ":" + std::to_string(line_no) + ": field " +
                              std::to_string(i + 1) + " (" + kNames[i] + "): not a number: '" +
                              tok[i] + "'");
-    // GPS seconds within [0, kMaxGpsSeconds) (or a time of week) keep the nanosecond count and
-    // the differences of two of them inside int64.
-    const bool in_range =
-        o.gps_week >= 0 ? v[0] >= 0 && v[0] < kSecondsPerWeek : v[0] >= 0 && v[0] < kMaxGpsSeconds;
-    if (!in_range)
+    if (!(o.gps_week >= 0 ? TowSecondsInRange(v[0]) : GpsSecondsInRange(v[0])))
       return Status::Error(path + ":" + std::to_string(line_no) + ": field 1 (time): " + tok[0] +
                            (o.gps_week >= 0 ? " s is not a GPS time of week (0 to 604800 s)"
                                             : " s is not a GPS time (0 to 9e9 s)"));

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dgkit/common/crc32c.hpp"
+#include "dgkit/common/gps_seconds.hpp"
 #include "dgkit/common/rotation.hpp"
 
 namespace dgkit::pos {
@@ -269,6 +270,11 @@ Result<Trajectory> ReadCsv(const std::string& path, const CsvColumns& c) {
                           {isp, &sp},
                           {isy, &sy}})
       if (Status st = num(idx, v); !st.ok()) return st;
+    if (!(c.gps_week >= 0 ? TowSecondsInRange(t) : GpsSecondsInRange(t)))
+      return Status::Error(path + ":" + std::to_string(line_no) + ": field '" + header[it_] +
+                           "': " + fields[it_] +
+                           (c.gps_week >= 0 ? " s is not a GPS time of week (0 to 604800 s)"
+                                            : " s is not a GPS time (0 to 9e9 s)"));
     PosSample s;
     s.t = c.gps_week >= 0 ? FromWeekTowSeconds(c.gps_week, t) : GpsTime::FromSeconds(t);
     if (!traj.samples.empty() && !(traj.samples.back().t < s.t))

@@ -136,6 +136,9 @@ Result<json> ReadJsonFile(const std::string& path) {
     const size_t colon = what.find(": ", what.find("parse error"));
     if (colon != std::string::npos) what = what.substr(colon + 2);
     return Status::Error(path + ": byte " + std::to_string(e.byte) + ": not JSON: " + what);
+  } catch (const json::exception& e) {
+    // Found by calib_fuzz: a number too large for a double is out_of_range, not parse_error.
+    return Status::Error(path + ": not JSON: " + e.what());
   }
 }
 

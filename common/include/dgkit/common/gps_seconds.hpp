@@ -22,4 +22,16 @@ std::string FormatGpsSeconds(GpsTime t);
 // within the range of GpsTime. nullopt for anything else.
 std::optional<GpsTime> ParseGpsSeconds(std::string_view text);
 
+// The range of a time column in GPS seconds (a double) that the text readers accept: 0 to 9e9 s
+// (1980 to 2265). Its nanosecond count and the difference of two such times fit in int64 (found
+// by the fuzzers: -1e300 s saturated GpsTime::FromSeconds and an interval overflowed).
+inline constexpr double kMaxGpsSeconds = 9e9;
+inline bool GpsSecondsInRange(double t_gps_s) {
+  return t_gps_s >= 0 && t_gps_s < kMaxGpsSeconds;
+}
+// A time of week in seconds, [0, 604800).
+inline bool TowSecondsInRange(double tow_s) {
+  return tow_s >= 0 && tow_s < static_cast<double>(kSecondsPerWeek);
+}
+
 }  // namespace dgkit
