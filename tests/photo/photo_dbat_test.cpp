@@ -203,3 +203,13 @@ TEST(PhotoDbat, OtherVariantsFromADbatCheckout) {
                                    cam + "dbatexports/" + v + "-dbatreport.txt", true));
   }
 }
+
+// Found by photo_fuzz (docs/robustness.md): an image width of 8858012996 px (the width and
+// height run together) overflowed the conversion to int (UBSan); refused as no image size.
+TEST(PhotoDbat, FuzzImageSizeBeyondIntIsRefused) {
+  const std::string path = std::filesystem::path(::testing::TempDir()) / "pm_fuzz_size.txt";
+  std::ofstream(path) << "Bundle Soln \r\n 0.000500 20 8858012996 12996\r\n";
+  auto blk = ReadPhotoModelerExport(path);
+  ASSERT_FALSE(blk.ok());
+  EXPECT_NE(blk.message().find(path + ":2: no image size"), std::string::npos) << blk.message();
+}

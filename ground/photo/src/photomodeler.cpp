@@ -82,8 +82,10 @@ Result<PhotoModelerBlock> ReadPhotoModelerExport(const std::string& path) {
   };
   if (!in.Next(&b.title)) return Status::Error(path + ":1: empty file");
   if (Status st = need(2, "tolerance, iterations, image width and height (px)"); !st) return st;
+  // Found by photo_fuzz: a size beyond int overflowed the conversion below (UBSan); 1e6 px a side
+  // is far above any camera.
   if (v.size() < 4 || !(v[2] >= 1) || !(v[3] >= 1) || v[2] != std::floor(v[2]) ||
-      v[3] != std::floor(v[3]))
+      v[3] != std::floor(v[3]) || v[2] > 1e6 || v[3] > 1e6)
     return Status::Error(in.Where() +
                          ": no image size (width and height in px after the tolerance and the "
                          "iteration count; DBAT's extended header)");
