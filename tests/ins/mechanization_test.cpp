@@ -153,8 +153,9 @@ TEST(InsImuText, FuzzTimeOutsideTheGpsRangeIsRefused) {
   r = ReadIncrementText(p, week);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("not a GPS time of week"), std::string::npos) << r.message();
-  std::ofstream(p) << "604799.5 0 0 0 0 0 -0.049\n";
-  EXPECT_TRUE(ReadIncrementText(p, week).ok());
+  std::ofstream(p) << "604799.5 0 0 0 0 0 -0.049\n604799.505 0 0 0 0 0 -0.049\n";
+  r = ReadIncrementText(p, week);
+  EXPECT_TRUE(r.ok()) << r.message();
 }
 
 TEST(InsImuText, BadInputIsNamed) {

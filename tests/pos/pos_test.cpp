@@ -264,7 +264,10 @@ TEST(PosFiles, CsvBadRowsAreNamedByFileAndLine) {
 // the velocity differences overflowed int64 (UBSan); times outside the GPS range are refused.
 TEST(PosFiles, FuzzCsvTimeOutsideTheGpsRangeIsRefused) {
   const std::string path = Tmp("fuzz_time.csv");
-  std::ofstream(path) << "t_gps_s,lat_deg,lon_deg,h_m\n1451602000,23,120,10\n-1e300,23,120,10\n";
+  const std::string header =
+      "t_gps_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n";
+  std::ofstream(path) << header << "1451602000,23,120,10,0,0,0,0,0,0\n"
+                      << "-1e300,23,120,10,0,0,0,0,0,0\n";
   auto r = ReadCsv(path);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find(path + ":3: field 't_gps_s': -1e300 s is not a GPS time"),
@@ -272,7 +275,7 @@ TEST(PosFiles, FuzzCsvTimeOutsideTheGpsRangeIsRefused) {
       << r.message();
   CsvColumns week;
   week.gps_week = 2400;
-  std::ofstream(path) << "t_gps_s,lat_deg,lon_deg,h_m\n604800,23,120,10\n";
+  std::ofstream(path) << header << "604800,23,120,10,0,0,0,0,0,0\n";
   r = ReadCsv(path, week);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("not a GPS time of week"), std::string::npos) << r.message();
