@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -212,4 +213,22 @@ TEST(PhotoDbat, FuzzImageSizeBeyondIntIsRefused) {
   auto blk = ReadPhotoModelerExport(path);
   ASSERT_FALSE(blk.ok());
   EXPECT_NE(blk.message().find(path + ":2: no image size"), std::string::npos) << blk.message();
+}
+
+// Found by photo_fuzz (docs/robustness.md): a marked point on photo 4.4e47 overflowed the
+// conversion to long (UBSan); refused as a photo not in the image list.
+TEST(PhotoDbat, FuzzMarkedPointPhotoIdBeyondLongIsRefused) {
+  std::ifstream in(std::string(DGKIT_SOURCE_DIR) +
+                   "/tests/photo/data/dbat_sxb/w-op0-with-orient-pmexport.txt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string mark = "   0      333 2158.2500 1135.5000";
+  const size_t at = text.find(mark);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 4, "4.4e47");
+  const std::string path = std::filesystem::path(::testing::TempDir()) / "pm_fuzz_photo.txt";
+  std::ofstream(path) << text;
+  auto blk = ReadPhotoModelerExport(path);
+  ASSERT_FALSE(blk.ok());
+  EXPECT_NE(blk.message().find("which is not in the image list"), std::string::npos)
+      << blk.message();
 }

@@ -215,8 +215,10 @@ Result<PhotoModelerBlock> ReadPhotoModelerExport(const std::string& path) {
     if (v.size() < 6)
       return Status::Error(in.Where() + ": marked point (photo id x y sx sy): " +
                            std::to_string(v.size()) + " numbers, expected 6");
-    auto im = image_name.find(static_cast<long>(v[0]));
-    if (im == image_name.end() || v[0] != std::floor(v[0]))
+    // Found by photo_fuzz: a photo id beyond long overflowed the conversion (UBSan).
+    const bool id_ok = std::abs(v[0]) < 1e15 && v[0] == std::floor(v[0]);
+    auto im = id_ok ? image_name.find(static_cast<long>(v[0])) : image_name.end();
+    if (im == image_name.end())
       return Status::Error(in.Where() + ": marked point on photo " + IdText(v[0]) +
                            ", which is not in the image list");
     const std::string pid = IdText(v[1]);
