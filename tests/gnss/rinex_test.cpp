@@ -395,6 +395,24 @@ TEST(GnssRinex, MalformedNavigationLinesNameFileLineAndField) {
             "g.g:1: field 'RINEX VERSION / TYPE': not a GPS navigation file (type 'G')");
 }
 
+// Found by gnss_fuzz (docs/robustness.md): a GPS week of 16301 overflowed the nanosecond count of
+// toe (UBSan, signed overflow); weeks outside 0..9999 are refused naming the field.
+TEST(GnssRinex, FuzzGpsWeekBeyond9999IsRefused) {
+  NavStore nav;
+  nav.Add(SampleEphemeris(18, 58));
+  const std::string text = FormatRinexNav(nav);
+  const size_t rec = text.find('\n', text.find("END OF HEADER")) + 1;
+  size_t line6 = rec;
+  for (int i = 0; i < 6; ++i) line6 = text.find('\n', line6) + 1;
+  std::string bad = text;
+  bad.replace(line6 + 3 + 2 * 19, 19, " 1.630100000000D+04");  // orbit line 5, field 3: week
+  auto r = ParseRinexNav(bad, "n.nav");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.message().rfind("n.nav:", 0), 0u) << r.message();
+  EXPECT_NE(r.message().find("field 'GPS week': not a GPS week (0 to 9999)"), std::string::npos)
+      << r.message();
+}
+
 TEST(GnssRinex, DecimalFieldsReadToTheNearestDouble) {
   // The reader's exact decimal path must agree with strtod on every F14.3 value.
   std::mt19937_64 rng(11);

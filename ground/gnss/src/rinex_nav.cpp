@@ -339,6 +339,11 @@ struct NavParser {
       e.omega_dot_rps = v[4][3];
       e.idot_rps = v[5][0];
       e.codes_on_l2 = static_cast<int>(std::lround(v[5][1]));
+      // Found by gnss_fuzz: week 16301 overflowed the nanosecond count of toe (UBSan); a GPS week
+      // beyond 9999 (year 2171) is a damaged file, as in common/time.cpp.
+      if (!(v[5][2] >= 0 && v[5][2] <= 9999)) {
+        return Error("GPS week", "not a GPS week (0 to 9999): " + std::to_string(v[5][2]));
+      }
       int week = static_cast<int>(std::lround(v[5][2]));
       const int toc_week = ToWeekTow(e.toc).week;
       if (week < 1024 && toc_week >= 1024) {
