@@ -402,10 +402,10 @@ TEST(GnssRinex, FuzzGpsWeekBeyond9999IsRefused) {
   nav.Add(SampleEphemeris(18, 58));
   const std::string text = FormatRinexNav(nav);
   const size_t rec = text.find('\n', text.find("END OF HEADER")) + 1;
-  size_t line6 = rec;
-  for (int i = 0; i < 6; ++i) line6 = text.find('\n', line6) + 1;
+  size_t line5 = rec;
+  for (int i = 0; i < 5; ++i) line5 = text.find('\n', line5) + 1;
   std::string bad = text;
-  bad.replace(line6 + 3 + 2 * 19, 19, " 1.630100000000D+04");  // orbit line 5, field 3: week
+  bad.replace(line5 + 4 + 2 * 19, 19, " 1.630100000000D+04");  // orbit line 5, field 3: week
   auto r = ParseRinexNav(bad, "n.nav");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.message().rfind("n.nav:", 0), 0u) << r.message();
