@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "dgkit/common/gps_seconds.hpp"
+
 namespace dgkit::ins {
 
 namespace {
@@ -57,6 +59,10 @@ Result<io::ImuSeries> ReadSeven(const std::string& path, const ImuTextOptions& o
         return Status::Error(path + ":" + std::to_string(line_no) + ": field " +
                              std::to_string(i + 1) + " (" + kNames[i] + "): not a number: '" +
                              tok[i] + "'");
+    if (!(o.gps_week >= 0 ? TowSecondsInRange(v[0]) : GpsSecondsInRange(v[0])))
+      return Status::Error(path + ":" + std::to_string(line_no) + ": field 1 (time): " + tok[0] +
+                           (o.gps_week >= 0 ? " s is not a GPS time of week (0 to 604800 s)"
+                                            : " s is not a GPS time (0 to 9e9 s)"));
     const GpsTime t =
         o.gps_week >= 0 ? FromWeekTowSeconds(o.gps_week, v[0]) : GpsTime::FromSeconds(v[0]);
     if (have_prev && !(t_prev < t))

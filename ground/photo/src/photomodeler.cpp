@@ -82,8 +82,10 @@ Result<PhotoModelerBlock> ReadPhotoModelerExport(const std::string& path) {
   };
   if (!in.Next(&b.title)) return Status::Error(path + ":1: empty file");
   if (Status st = need(2, "tolerance, iterations, image width and height (px)"); !st) return st;
+  // Found by photo_fuzz: a size beyond int overflowed the conversion below (UBSan); 1e6 px a side
+  // is far above any camera.
   if (v.size() < 4 || !(v[2] >= 1) || !(v[3] >= 1) || v[2] != std::floor(v[2]) ||
-      v[3] != std::floor(v[3]))
+      v[3] != std::floor(v[3]) || v[2] > 1e6 || v[3] > 1e6)
     return Status::Error(in.Where() +
                          ": no image size (width and height in px after the tolerance and the "
                          "iteration count; DBAT's extended header)");
@@ -213,8 +215,10 @@ Result<PhotoModelerBlock> ReadPhotoModelerExport(const std::string& path) {
     if (v.size() < 6)
       return Status::Error(in.Where() + ": marked point (photo id x y sx sy): " +
                            std::to_string(v.size()) + " numbers, expected 6");
-    auto im = image_name.find(static_cast<long>(v[0]));
-    if (im == image_name.end() || v[0] != std::floor(v[0]))
+    // Found by photo_fuzz: a photo id beyond long overflowed the conversion (UBSan).
+    const bool id_ok = std::abs(v[0]) < 1e15 && v[0] == std::floor(v[0]);
+    auto im = id_ok ? image_name.find(static_cast<long>(v[0])) : image_name.end();
+    if (im == image_name.end())
       return Status::Error(in.Where() + ": marked point on photo " + IdText(v[0]) +
                            ", which is not in the image list");
     const std::string pid = IdText(v[1]);

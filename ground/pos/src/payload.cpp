@@ -1,5 +1,6 @@
 // The payload file (docs/pos.md).
 #include "dgkit/pos/payload.hpp"
+#include "dgkit/common/one_line.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -66,7 +67,8 @@ struct Reader {
     return true;
   }
   bool Imu(const toml::table& t, PayloadImu* imu, const std::string& prefix) {
-    for (auto&& [k, node] : t) {
+    for (auto&& [k, value] : t) {
+      const toml::node& node = value;  // clang 14 cannot capture a structured binding
       const std::string key = std::string(k.str());
       const std::string full = prefix + key;
       double v = 0;
@@ -118,7 +120,7 @@ Result<Payload> ReadPayload(const std::string& path) {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                         ": parse error: " + std::string(e.description()));
+                         ": parse error: " + OneLine(e.description()));
   }
   Payload p;
   p.path = path;
@@ -202,7 +204,7 @@ Result<PayloadImu> ReadImuTable(const std::string& path) {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     return Status::Error(path + ":" + std::to_string(e.source().begin.line) +
-                         ": parse error: " + std::string(e.description()));
+                         ": parse error: " + OneLine(e.description()));
   }
   Reader r{path, {}};
   PayloadImu imu;
