@@ -227,6 +227,9 @@ void PtyUbloxDevice::Loop() {
         s.cmd = 0;
         lock.unlock();
         Status st = Status::Ok();
+        // Taken before the pty appears: a driver polling for it may reopen it before OpenPty
+        // returns, and its reconnect must not look earlier than the replug.
+        const MonoTime replug_start = MonotonicNow();
         if (cmd == kCmdUnplug && plugged_) {
           ClosePty();
           s.answers.clear();
@@ -240,7 +243,7 @@ void PtyUbloxDevice::Loop() {
         if (cmd == kCmdUnplug) ++s.counters.unplugs;
         if (cmd == kCmdReplug && st.ok()) {
           ++s.counters.replugs;
-          s.replugged_at = MonotonicNow();
+          s.replugged_at = replug_start;
         }
         s.cmd_status = st;
         s.cmd_done = true;

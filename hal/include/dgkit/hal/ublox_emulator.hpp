@@ -256,7 +256,7 @@ class PtyUbloxDevice {
   // (a USB receiver unplugged), else it kept it (a UART cable pulled).
   Status Replug(bool power_cycle = false);
   bool plugged() const { return plugged_.load(); }
-  // MonotonicNow() when the last Replug() made the link appear.
+  // MonotonicNow() when the last Replug() began to make the link appear (before the pty exists).
   MonoTime replugged_at() const;
   // True once every chunk of the source has been sent (or lost).
   bool source_done() const { return source_done_.load(); }
