@@ -265,15 +265,17 @@ void Pipeline::WriteStatus(MonoTime now) {
   WriteRecord(log::RecordType::kStatus, 0, log::kLoggerSource, now, s.Encode());
 }
 
-void Pipeline::CheckDisk() {
-  if (options_.hup_count != nullptr) {
-    const uint32_t hups = options_.hup_count->load(std::memory_order_acquire);
-    for (; hups_seen_ != hups; ++hups_seen_) {
-      Note(clock_->Now(),
-           "SIGHUP: dglogd does not reload its configuration; restart it "
-           "to apply a new one (logging goes on unchanged)");
-    }
+void Pipeline::NoteHangups() {
+  if (options_.hup_count == nullptr) return;
+  const uint32_t hups = options_.hup_count->load(std::memory_order_acquire);
+  for (; hups_seen_ != hups; ++hups_seen_) {
+    Note(clock_->Now(),
+         "SIGHUP: dglogd does not reload its configuration; restart it "
+         "to apply a new one (logging goes on unchanged)");
   }
+}
+
+void Pipeline::CheckDisk() {
   if (options_.min_free_bytes == 0 && options_.warn_free_bytes == 0) return;
   const std::string& dir = options_.writer.directory;
   disk_free_ = options_.free_bytes ? options_.free_bytes(dir) : FreeBytes(dir);
@@ -302,6 +304,7 @@ void Pipeline::CheckDisk() {
 }
 
 void Pipeline::WriterLoop() {
+  NoteHangups();
   CheckDisk();
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
@@ -312,6 +315,7 @@ void Pipeline::WriterLoop() {
     int n = 0;
     while (n < 4096 && WriteOne(limit)) ++n;
     if (!have_status_time_ || now - last_status_ >= options_.status_interval_ns) {
+      NoteHangups();  // at the status cadence: a SIGHUP is in the log within a second
       CheckDisk();
       WriteStatus(now);
       last_status_ = now;

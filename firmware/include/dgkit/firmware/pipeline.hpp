@@ -137,6 +137,7 @@ class Pipeline {
   void FeedTimeSync(log::RecordType type, uint16_t source, MonoTime capture,
                     std::span<const uint8_t> payload);
   void CheckDisk();
+  void NoteHangups();  // a note per SIGHUP counted in options_.hup_count since the last call
 
   PipelineOptions options_;
   hal::Clock* clock_;
