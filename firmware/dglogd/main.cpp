@@ -248,11 +248,14 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   }
   // Faults on the simulated devices (docs/dglogd.md, "Replay faults").
   nlohmann::json fault_meta = nlohmann::json::array();
-  std::vector<std::pair<int64_t, int64_t>> disk_low;  // [from, to) ns
-  uint64_t disk_low_bytes = 0;
+  struct DiskLow {
+    int64_t from_ns, to_ns;
+    uint64_t free_bytes;
+  };
+  std::vector<DiskLow> disk_low;  // each window with its own free space
+  auto* gnss = dynamic_cast<dgkit::hal::SimByteStream*>(devices->gnss);
   for (size_t i = 0; i < faults.size(); ++i) {
     const fw::ReplayFault& f = faults[i];
-    auto* gnss = dynamic_cast<dgkit::hal::SimByteStream*>(devices->gnss);
     const bool on_gnss = f.kind == fw::ReplayFault::Kind::kGnssUnplug ||
                          f.kind == fw::ReplayFault::Kind::kGnssGarbage;
     if (on_gnss && gnss == nullptr) {
@@ -276,8 +279,7 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
         j["pps_edges_removed"] = pps_removed[i];
         break;
       case fw::ReplayFault::Kind::kDiskLow:
-        disk_low.emplace_back(f.from(fault_origin).ns, f.to(fault_origin).ns);
-        disk_low_bytes = f.free_mb << 20;
+        disk_low.push_back({f.from(fault_origin).ns, f.to(fault_origin).ns, f.free_mb << 20});
         j["to_mono_ns"] = f.to(fault_origin).ns;
         j["free_mb"] = f.free_mb;
         break;
@@ -309,10 +311,10 @@ int RunReplay(const std::string& in_dir, const std::string& out_dir, double spee
   }
   if (!disk_low.empty()) {
     // The free space the log directory reports: statvfs, or the fault's figure in its window.
-    run.pipeline.free_bytes = [&clock, disk_low, disk_low_bytes](const std::string& dir) {
+    run.pipeline.free_bytes = [&clock, disk_low](const std::string& dir) {
       const int64_t now = clock.Now().ns;
-      for (const auto& [a, b] : disk_low) {
-        if (now >= a && now < b) return disk_low_bytes;
+      for (const DiskLow& w : disk_low) {
+        if (now >= w.from_ns && now < w.to_ns) return w.free_bytes;
       }
       struct statvfs v {};
       if (statvfs(dir.c_str(), &v) != 0) return uint64_t{0};

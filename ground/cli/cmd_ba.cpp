@@ -235,8 +235,9 @@ void AddBaCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--linear-solver", args->linear_solver,
                   "auto (default), sparse-schur, dense-schur or iterative-schur");
   sub->add_flag("--no-covariance", args->no_covariance, "skip the covariance computation");
-  sub->add_flag("--dense-covariance", args->dense_covariance,
-                "covariances from the dense inverse (the reference of the sparse one; O(images^3))");
+  sub->add_flag(
+      "--dense-covariance", args->dense_covariance,
+      "covariances from the dense inverse (the reference of the sparse one; O(images^3))");
   sub->add_option("-o,--out", args->out, "output directory")->required();
   AddJsonOption(sub, &args->json);
   sub->callback([args, exit_code] { *exit_code = RunBa(*args); });
