@@ -100,4 +100,9 @@ inline std::string DgkitBinary() {
   return std::string(DGKIT_BINARY_DIR) + "/ground/dgkit";
 }
 
+// This build's dglogd (run it through TargetCommand() or RunCommand()).
+inline std::string Dglogd() {
+  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
+}
+
 }  // namespace dgkit::testing

@@ -10,9 +10,7 @@ namespace {
 
 using testing::RunCommand;
 
-std::string Dglogd() {
-  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
-}
+using testing::Dglogd;
 
 std::string WriteFile(const std::string& name, const std::string& text) {
   const std::string path = "/tmp/dgkit-dglogd-test-" + name;

@@ -30,9 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Dglogd() {
-  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
-}
+using testing::Dglogd;
 
 int BindDatagram(const std::string& path) {
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);

@@ -26,9 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::RunCommand;
 
-std::string Dglogd() {
-  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
-}
+using testing::Dglogd;
 using testing::Dgsim;
 
 std::string Root() {

@@ -28,8 +28,7 @@ TEST(SerialImuReplay, EveryMmqgFrameIsLoggedVerbatimAtItsArrival) {
   auto r = testing::RunCommand(testing::Dgsim(),
                                {"--preset", "UAV-MMQG-300", "--seed", "5", "--out", sim});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  auto p = testing::RunCommand(std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd",
-                               {"--replay", sim, "--out", log_dir});
+  auto p = testing::RunCommand(testing::Dglogd(), {"--replay", sim, "--out", log_dir});
   ASSERT_EQ(p.exit_code, 0) << p.err;
 
   // The frames dgsim wrote, each with the arrival time of the chunk that completes it.
