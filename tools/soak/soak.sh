@@ -75,8 +75,16 @@ rm -rf "$out/log" "$out/run_start_ms"
 /usr/bin/time -v "$bin/firmware/dglogd" --replay "$out/sim" --out "$out/log" \
   --faults "$out/faults.toml" >"$out/dglogd.txt" 2>"$out/dglogd.time" &
 tpid=$!
-sleep 0.2
-dpid=$(pgrep -P "$tpid" dglogd || true)
+# dglogd is the child of time(1); at load it may take longer than one look to appear.
+dpid=
+for _ in $(seq 100); do
+  sleep 0.1
+  dpid=$(pgrep -P "$tpid" dglogd || true)
+  [ -n "$dpid" ] || kill -0 "$tpid" 2>/dev/null || break
+  [ -z "$dpid" ] || break
+done
+[ -n "$dpid" ] || { wait "$tpid" || true; echo "soak: dglogd did not start (dglogd.time):" >&2;
+                    head -n 3 "$out/dglogd.time" >&2; exit 1; }
 echo "t_wall_ms,rss_kib" >"$out/rss.csv"
 hups=0
 t0=$(date +%s%N)
