@@ -103,6 +103,32 @@ pid_t Spawn(const std::vector<std::string>& args, rlim_t fsize_limit = RLIM_INFI
   return pid;
 }
 
+// Whether the log directory has a segment yet.
+bool HasSegment(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".dglog") return true;
+  }
+  return false;
+}
+
+// Waits (up to 60 s) until the replay of `pid` has begun: its progress file holds a virtual time
+// and its log has a segment. False when the daemon ended first or the time ran out.
+bool WaitForReplayStart(pid_t pid, const std::string& out, const std::string& progress) {
+  for (int i = 0; i < 6000; ++i) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    int64_t progress_ns = 0;
+    {
+      std::ifstream pf(progress, std::ios::binary);
+      pf.read(reinterpret_cast<char*>(&progress_ns), sizeof progress_ns);
+    }
+    if (progress_ns != 0 && HasSegment(out)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 class Faults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -204,10 +230,12 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << " ended before the kill";
-    // On a loaded machine the kill can come before the daemon has begun the replay (no progress
-    // yet, no output directory): nothing was captured, so nothing can have been lost. Such a
-    // trial is drawn again, a bounded number of times, so that 100 kills land in a running replay.
-    if (progress_ns == 0 && !std::filesystem::exists(out)) {
+    // On a loaded machine (or under a sanitizer) the kill can come before the daemon has begun
+    // the replay: no progress yet, or no segment opened (the pacer writes its first progress
+    // before the writer opens the log, and no driver captures before that). Nothing was
+    // captured, so nothing can have been lost. Such a trial is drawn again, a bounded number of
+    // times, so that 100 kills land in a running replay.
+    if (progress_ns == 0 || !HasSegment(out)) {
       ASSERT_LT(++not_started, 100) << "the daemon did not start its replay within 900 ms";
       --trial;
       continue;
@@ -242,8 +270,13 @@ TEST_F(Faults, KillMinus9At100RandomMomentsLosesAtMostTheSyncInterval) {
 TEST_F(Faults, SigtermDrainsEveryRingAndClosesCleanly) {
   for (int trial = 0; trial < 5; ++trial) {
     const std::string out = Root() + "/term-" + std::to_string(trial);
-    const pid_t pid = Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + 100 * trial));
+    const std::string progress = out + ".progress";
+    const pid_t pid =
+        Spawn({Dglogd(), "--replay", *sim_, "--out", out, "--speed", "10", "--progress", progress});
+    // The stop comes 100-500 ms into the replay, counted from its start (the input loads first:
+    // several times slower under a sanitizer or at load), not from the spawn.
+    ASSERT_TRUE(WaitForReplayStart(pid, out, progress)) << "trial " << trial;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100 + 100 * trial));
     ASSERT_EQ(kill(pid, SIGTERM), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
@@ -266,6 +299,7 @@ TEST_F(Faults, SigtermDrainsEveryRingAndClosesCleanly) {
       EXPECT_EQ(s.ring_overflows, 0u);
     }
     fs::remove_all(out);
+    fs::remove(progress);
   }
 }
 
