@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "dgkit/common/crc32c.hpp"
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/pos/pos_io.hpp"
 #include "dgkit/pos/trajectory.hpp"
@@ -165,6 +166,30 @@ TEST(PosFiles, BinaryDamageIsNamed) {
   r = ReadBinary(path);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("byte 0"), std::string::npos) << r.message();
+}
+
+// A record count whose byte size wraps 64 bits (2^62 more records than the file holds: 2^62 × 268
+// bytes ≡ 0 mod 2^64) with a valid CRC is refused as a size mismatch, not allocated.
+TEST(PosFiles, BinaryRecordCountThatWrapsTheSizeIsRefused) {
+  ConstantMotion m;
+  const std::string path = Tmp("wrap.dgpos");
+  ASSERT_TRUE(WriteBinary(path, MakeTrajectory(m, 10, 0.1)).ok());
+  std::string bytes;
+  {
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  uint64_t n = 0;
+  std::memcpy(&n, bytes.data() + 16, 8);  // little-endian on the machines dgkit runs on
+  n += uint64_t{1} << 62;
+  std::memcpy(bytes.data() + 16, &n, 8);
+  const uint32_t crc = Crc32c(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size() - 4);
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  std::ofstream(path, std::ios::binary) << bytes;
+  auto r = ReadBinary(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("byte 16"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("truncated"), std::string::npos) << r.message();
 }
 
 TEST(PosFiles, CsvRoundTripWithinItsPrecision) {

@@ -115,7 +115,9 @@ Result<Trajectory> ReadBinary(const std::string& path) {
                          std::to_string(kRecordSize));
   const uint64_t n = Get<uint64_t>(in, 16);
   const uint32_t src_len = Get<uint32_t>(in, 24);
-  const uint64_t expect = fixed + uint64_t{src_len} + n * kRecordSize + 4;
+  // A count whose records could not fit in the file is refused before n × size can wrap.
+  const uint64_t expect =
+      n <= in.size() / kRecordSize ? fixed + uint64_t{src_len} + n * kRecordSize + 4 : UINT64_MAX;
   if (in.size() != expect)
     return Status::Error(path + ": byte 16: " + std::to_string(n) + " records need " +
                          std::to_string(expect) + " bytes, the file has " +
