@@ -14,6 +14,7 @@
 
 #include "camera.hpp"
 #include "dgsim_test_util.hpp"
+#include "rng.hpp"
 #include "scenario.hpp"
 
 namespace dgsim {
@@ -158,6 +159,20 @@ TEST_F(DgsimCameraFiles, ReprojectionMatchesNoiseFreeMeasurementsAndFrameRules) 
   }
   EXPECT_EQ(static_cast<size_t>(inside), meas.rows.size());
   EXPECT_GT(outside, 0);
+}
+
+// The noise vectors (survey, pixel, BA EOP noise) are drawn in one documented order, z (y) first,
+// whatever the compiler: C++ leaves the order of function arguments unspecified, and
+// `Vector3d(Normal(), Normal(), Normal())` gave other outputs under clang than under gcc.
+TEST(DgsimRng, NoiseVectorsAreDrawnInTheirDocumentedOrder) {
+  dgsim::Rng a(7, "survey"), b(7, "survey");
+  const Eigen::Vector3d v = a.Normal3(2.0);
+  const double z = b.Normal(2.0), y = b.Normal(2.0), x = b.Normal(2.0);
+  EXPECT_EQ(v, Eigen::Vector3d(x, y, z));
+  const Eigen::Vector2d w = a.Normal2(0.5);
+  const double wy = b.Normal(0.5), wx = b.Normal(0.5);
+  EXPECT_EQ(w, Eigen::Vector2d(wx, wy));
+  EXPECT_NE(v.x(), v.z());
 }
 
 TEST(DgsimCamera, PointsBehindOrOutsideAreNeverObserved) {

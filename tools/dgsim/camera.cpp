@@ -74,7 +74,7 @@ std::vector<ControlPoint> MakeControlPoints(const Scenario& s, const Truth& trut
   grid(s.site.check_count, s.site.zone_size_m, 0.4, false, "CHK");
   for (auto& p : pts) {
     const double sg = s.site.gcp_sigma_m;
-    p.p_m_survey = p.p_m + Eigen::Vector3d(survey.Normal(sg), survey.Normal(sg), survey.Normal(sg));
+    p.p_m_survey = p.p_m + survey.Normal3(sg);
   }
   return pts;
 }
@@ -132,7 +132,7 @@ std::vector<Measurement> MakeMeasurements(const Scenario& s, const std::vector<E
       m.mm = *mm;
       m.px = px;
       const double sp = s.camera.pixel_noise_px;
-      m.px_noisy = px + Eigen::Vector2d(noise.Normal(sp), noise.Normal(sp));
+      m.px_noisy = px + noise.Normal2(sp);
       out.push_back(m);
     }
   }

@@ -97,7 +97,7 @@ dgkit::Result<PhotoOutputSummary> WritePhotoOutputs(const Scenario& s, const Tru
         m.mm = *mm;
         m.px = px;
         const double sp = cp.pixel_noise_px;
-        m.px_noisy = px + Eigen::Vector2d(noise.Normal(sp), noise.Normal(sp));
+        m.px_noisy = px + noise.Normal2(sp);
         ties[k].rays.push_back(m);
       }
     }

@@ -13,6 +13,8 @@
 #include <random>
 #include <string_view>
 
+#include <Eigen/Core>
+
 namespace dgsim {
 
 // SplitMix64 finalizer (Steele, Lea, Flood 2014): a bijective 64-bit mixer.
@@ -56,6 +58,18 @@ class Rng {
     return u * f;
   }
   double Normal(double sigma) { return sigma * Normal(); }
+  // A vector of independent normals, drawn z first, then y, then x (2-D: y, then x). C++ leaves
+  // the order of function arguments unspecified: `Vector3d(Normal(), Normal(), Normal())` drew
+  // z first under gcc and x first under clang, so dgsim's outputs depended on the compiler. The
+  // order fixed here is gcc's, the one every published figure came from.
+  Eigen::Vector3d Normal3(double sigma) {
+    const double z = Normal(sigma), y = Normal(sigma), x = Normal(sigma);
+    return {x, y, z};
+  }
+  Eigen::Vector2d Normal2(double sigma) {
+    const double y = Normal(sigma), x = Normal(sigma);
+    return {x, y};
+  }
 
  private:
   std::mt19937_64 engine_;

@@ -330,8 +330,8 @@ dgkit::Result<RunSummary> Run(const Scenario& s, const std::string& out_dir) {
       ex.Num(e.t_exposure - e.t_trigger).Num(t0 + e.t_hotshoe).Int(trig_ns).Int(shoe_ns).EndRow();
       write_eop(eo, e, e.eop.p_m, e.eop.opk_rad);
       const double sp = s.bundle.position_sigma_m, sa = s.bundle.attitude_sigma_deg * kDeg;
-      const Eigen::Vector3d dp(bundle.Normal(sp), bundle.Normal(sp), bundle.Normal(sp));
-      const Eigen::Vector3d da(bundle.Normal(sa), bundle.Normal(sa), bundle.Normal(sa));
+      const Eigen::Vector3d dp = bundle.Normal3(sp);
+      const Eigen::Vector3d da = bundle.Normal3(sa);
       write_eop(ba, e, e.eop.p_m + dp, e.eop.opk_rad + da);
     }
     DGSIM_TRY(ex.Close());

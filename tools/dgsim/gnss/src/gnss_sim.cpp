@@ -161,7 +161,10 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
   GpsTime last_pulse{INT64_MIN};
   GpsTime fall_true;
   bool fall_pending = false;
-  Eigen::Vector3d pvt_gm = Eigen::Vector3d(pvt_rng.Normal(), pvt_rng.Normal(), pvt_rng.Normal());
+  // Drawn z first (Rng::Normal3 in tools/dgsim/rng.hpp says why).
+  const double pvt_gm_z = pvt_rng.Normal(), pvt_gm_y = pvt_rng.Normal(),
+               pvt_gm_x = pvt_rng.Normal();
+  Eigen::Vector3d pvt_gm(pvt_gm_x, pvt_gm_y, pvt_gm_z);
   const double pvt_tau_s = 30.0;
   GpsTime prev_true = cfg.start - rover_interval_ns;
   const int64_t tag_off_ns = std::llround(cfg.rover.clock.tag_offset_s * 1e9);
@@ -240,7 +243,8 @@ Result<GnssSimResult> SimulateGnss(const GnssSimConfig& cfg, const AntennaTrajec
       Eigen::Vector3d err_enu(cfg.pvt_sigma_h_m * pvt_gm[0], cfg.pvt_sigma_h_m * pvt_gm[1],
                               cfg.pvt_sigma_v_m * pvt_gm[2]);
       pvt.r_e_m = ep.antenna.r_e_m + r_enu.transpose() * err_enu;
-      Eigen::Vector3d dv(pvt_rng.Normal(), pvt_rng.Normal(), pvt_rng.Normal());
+      const double dv_z = pvt_rng.Normal(), dv_y = pvt_rng.Normal(), dv_x = pvt_rng.Normal();
+      const Eigen::Vector3d dv(dv_x, dv_y, dv_z);
       pvt.v_e_mps = ep.antenna.v_e_mps + cfg.pvt_sigma_vel_mps * dv;
       pvt.h_acc_m = cfg.pvt_sigma_h_m * 1.5;
       pvt.v_acc_m = cfg.pvt_sigma_v_m * 1.5;
