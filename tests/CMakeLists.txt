@@ -17,6 +17,13 @@ else()
   set(DGKIT_TEST_EMULATOR "")
 endif()
 
+# The paths the tests use (tests/test_paths.hpp): one generated source per build, so that no test
+# object carries an absolute path in its flags (a fresh clone reuses the compiler cache).
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/test_paths.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp
+               @ONLY)
+add_library(dgkit_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
+target_include_directories(dgkit_test_paths PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+
 # dgkit_add_test(NAME name SOURCES a.cpp ... LIBS lib ... LABELS unit|integration|realdata|slow ...)
 # Builds one GoogleTest executable and registers each TEST with CTest under the labels.
 # Tests find the real data through DGKIT_DATA_DIR and the source tree through DGKIT_SOURCE_DIR.
@@ -26,12 +33,8 @@ function(dgkit_add_test)
     set(T_TIMEOUT 300)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(${T_NAME} PRIVATE DGKIT_DATA_DIR="${DGKIT_DATA_DIR}"
-                                               DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                               DGKIT_BINARY_DIR="${PROJECT_BINARY_DIR}"
-                                               DGKIT_DGSIM="${DGKIT_TEST_DGSIM}"
-                                               DGKIT_TARGET_EMULATOR="${DGKIT_TEST_EMULATOR}")
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} dgkit_test_paths GTest::gtest GTest::gmock
+                                          GTest::gtest_main)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   gtest_discover_tests(${T_NAME} TEST_LIST ${T_NAME}_TESTS PROPERTIES TIMEOUT ${T_TIMEOUT}
                        DISCOVERY_TIMEOUT 60)

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "test_paths.hpp"
+
 namespace dgkit::testing {
 
 struct CommandResult {
@@ -45,20 +47,13 @@ inline std::string ReadWholeFile(const std::string& path) {
   return s.str();
 }
 
-#ifndef DGKIT_TARGET_EMULATOR
-#define DGKIT_TARGET_EMULATOR ""
-#endif
-#ifndef DGKIT_DGSIM
-#define DGKIT_DGSIM DGKIT_BINARY_DIR "/tools/dgsim"
-#endif
-
 // The argv that runs `program`. A program this tree built (under DGKIT_BINARY_DIR) runs through
 // the cross build's emulator when there is one (CMAKE_CROSSCOMPILING_EMULATOR, e.g.
 // `qemu-aarch64 -L /`: without binfmt_misc the kernel cannot exec an arm64
 // ELF); anything else (a host dgsim, system tools) runs as it is.
 inline std::vector<std::string> TargetCommand(const std::string& program) {
   std::vector<std::string> argv;
-  const std::string binary_dir = std::string(DGKIT_BINARY_DIR) + "/";
+  const std::string binary_dir = DGKIT_BINARY_DIR + "/";
   if (program.rfind(binary_dir, 0) == 0) {
     std::istringstream emulator(DGKIT_TARGET_EMULATOR);
     for (std::string word; emulator >> word;) argv.push_back(word);
@@ -97,12 +92,12 @@ inline CommandResult RunCommand(const std::string& program, const std::vector<st
 }
 
 inline std::string DgkitBinary() {
-  return std::string(DGKIT_BINARY_DIR) + "/ground/dgkit";
+  return DGKIT_BINARY_DIR + "/ground/dgkit";
 }
 
 // This build's dglogd (run it through TargetCommand() or RunCommand()).
 inline std::string Dglogd() {
-  return std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
+  return DGKIT_BINARY_DIR + "/firmware/dglogd";
 }
 
 }  // namespace dgkit::testing

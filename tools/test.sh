@@ -5,6 +5,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install-deps.sh
 jobs=$(nproc)
+# The compiler cache (ccache, CMakeLists.txt): paths relative to this clone and the build
+# directory not hashed, so that a fresh clone anywhere takes the objects an earlier build of the
+# same sources stored (no test object carries an absolute path: tests/test_paths.hpp).
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 args=(--preset release -j "$jobs")

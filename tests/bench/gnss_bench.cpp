@@ -21,15 +21,16 @@
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/spp.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
 using namespace dgkit;
 using namespace dgkit::gnss;
 
-const std::string kGeonetObs = DGKIT_DATA_DIR "/gnss/geonet-rtk/07590920.05o";
-const std::string kGeonetNav = DGKIT_DATA_DIR "/gnss/geonet-rtk/30400920.05n";
-const std::string kUbx = DGKIT_DATA_DIR "/gnss/rtklib-ubx/ubx_20080526.ubx";
+const std::string kGeonetObs = DGKIT_DATA_DIR + "/gnss/geonet-rtk/07590920.05o";
+const std::string kGeonetNav = DGKIT_DATA_DIR + "/gnss/geonet-rtk/30400920.05n";
+const std::string kUbx = DGKIT_DATA_DIR + "/gnss/rtklib-ubx/ubx_20080526.ubx";
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -113,7 +114,7 @@ const HourData& Hour() {
     RinexWriteOptions wo;
     wo.date_utc = CalendarTime{2026, 1, 1, 0, 0, 0, 0};
     d.obs_text = FormatRinexObs(d.obs, wo);
-    const std::string dir = DGKIT_BINARY_DIR "/gnss_bench_files";
+    const std::string dir = DGKIT_BINARY_DIR + "/gnss_bench_files";
     std::filesystem::create_directories(dir);
     d.obs_path = dir + "/hour10hz.obs";
     std::ofstream(d.obs_path, std::ios::binary) << d.obs_text;
@@ -215,7 +216,7 @@ void Spp(benchmark::State& state, const ObsData& obs, const NavStore& nav) {
 
 void BM_SppGeonet(benchmark::State& state) {
   auto obs = ReadRinexObs(kGeonetObs);
-  auto nav = ReadRinexNav(DGKIT_DATA_DIR "/gnss/geonet-rtk/07590920.05n");
+  auto nav = ReadRinexNav(DGKIT_DATA_DIR + "/gnss/geonet-rtk/07590920.05n");
   if (!obs.ok() || !nav.ok()) return state.SkipWithError("GEONET files missing");
   Spp(state, *obs, *nav);
 }

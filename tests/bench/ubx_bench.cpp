@@ -10,6 +10,7 @@
 #include "dgkit/common/bytes.hpp"
 #include "dgkit/common/ubx.hpp"
 #include "dgkit/common/ubx_messages.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -17,7 +18,7 @@ constexpr size_t kStreamBytes = 16 << 20;
 
 const std::vector<uint8_t>& RealStream() {
   static const std::vector<uint8_t> stream = [] {
-    std::ifstream in(DGKIT_DATA_DIR "/gnss/rtklib-ubx/ubx_20080526.ubx", std::ios::binary);
+    std::ifstream in(DGKIT_DATA_DIR + "/gnss/rtklib-ubx/ubx_20080526.ubx", std::ios::binary);
     std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)), {});
     std::vector<uint8_t> out;
     while (!file.empty() && out.size() < kStreamBytes)

@@ -17,6 +17,7 @@
 #include "calib/chain_util.hpp"
 #include "cli_runner.hpp"
 #include "dgsim_triad_frame.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -28,10 +29,10 @@ using dgkit::calib_test::Text;
 
 TEST(CalibrateChain, CalibrationFlightRecoversTheMounting) {
   const std::string out = (fs::temp_directory_path() / "dgkit_calibrate_chain").string();
-  const auto r = RunCommand(
-      std::string(DGKIT_SOURCE_DIR) + "/tools/calib_chain.sh",
-      {DGKIT_BINARY_DIR, out, "1",
-       std::string(DGKIT_SOURCE_DIR) + "/tests/calib/data/calibration-no-turn-outages.toml"});
+  const auto r =
+      RunCommand(DGKIT_SOURCE_DIR + "/tools/calib_chain.sh",
+                 {DGKIT_BINARY_DIR, out, "1",
+                  DGKIT_SOURCE_DIR + "/tests/calib/data/calibration-no-turn-outages.toml"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(Text(out + "/calibrate.json"));
   const std::string truth = Text(out + "/sim/truth/mounting.toml");
@@ -109,7 +110,7 @@ TEST(CalibrateChain, CalibrationFlightRecoversTheMounting) {
   EXPECT_EQ(j["left_out"].size(), rig["outliers"].size());
   // The report reads this calibrate.json as written (two components, one schema: docs/calib.md
   // §5 and docs/report.md); its Table 1 holds the rigorous estimate.
-  const auto rep = RunCommand(DGKIT_BINARY_DIR "/ground/dgkit",
+  const auto rep = RunCommand(DGKIT_BINARY_DIR + "/ground/dgkit",
                               {"report", "--calibrate", out + "/calibrate.json", "--json", "-"});
   ASSERT_EQ(rep.exit_code, 0) << rep.err;
   const auto rj = nlohmann::json::parse(rep.out);

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cli_runner.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::calib {
 namespace {
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 using testing::RunCommand;
 
 std::string Bin(const std::string& rel) {
-  return std::string(DGKIT_BINARY_DIR) + "/" + rel;
+  return DGKIT_BINARY_DIR + "/" + rel;
 }
 
 struct Table {

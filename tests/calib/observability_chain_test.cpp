@@ -16,6 +16,7 @@
 
 #include "calib/chain_util.hpp"
 #include "cli_runner.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -34,8 +35,8 @@ struct Flight {
 Flight RunChain(const std::string& preset) {
   Flight f;
   const std::string out = (fs::temp_directory_path() / ("dgkit_observability_" + preset)).string();
-  const auto r = RunCommand(std::string(DGKIT_SOURCE_DIR) + "/tools/calib_chain.sh",
-                            {DGKIT_BINARY_DIR, out, "1", preset});
+  const auto r =
+      RunCommand(DGKIT_SOURCE_DIR + "/tools/calib_chain.sh", {DGKIT_BINARY_DIR, out, "1", preset});
   EXPECT_EQ(r.exit_code, 0) << preset << ": " << r.err;
   if (r.exit_code != 0) return f;
   f.j = nlohmann::json::parse(Text(out + "/calibrate.json"));

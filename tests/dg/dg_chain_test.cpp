@@ -24,6 +24,7 @@
 #include "dgkit/common/csv.hpp"
 #include "dgkit/photo/files.hpp"
 #include "dgsim_triad_frame.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {

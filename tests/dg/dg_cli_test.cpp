@@ -18,12 +18,13 @@
 #include "dgkit/photo/files.hpp"
 #include "dgkit/pos/pos_io.hpp"
 #include "photo/photo_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kDgkit = std::string(DGKIT_BINARY_DIR) + "/ground/dgkit";
+const std::string kDgkit = DGKIT_BINARY_DIR + "/ground/dgkit";
 
 class DgCli : public ::testing::Test {
  protected:

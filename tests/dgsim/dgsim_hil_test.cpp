@@ -11,13 +11,14 @@
 #include "dgsim_test_util.hpp"
 #include "imu_model.hpp"
 #include "scenario.hpp"
+#include "test_paths.hpp"
 #include "trajectory.hpp"
 
 namespace dgsim {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kHil = DGKIT_SOURCE_DIR "/tools/dgsim/scenarios/adis-300-hil.toml";
+const std::string kHil = DGKIT_SOURCE_DIR + "/tools/dgsim/scenarios/adis-300-hil.toml";
 
 TEST(DgsimHil, ScenarioFileIsTheTenMinuteFlightAtFullRate) {
   auto s = LoadScenarioFile(kHil);

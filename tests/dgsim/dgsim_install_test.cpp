@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "dgsim/dgsim_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgsim {
 namespace {
@@ -16,7 +17,7 @@ namespace fs = std::filesystem;
 TEST(DgsimInstall, InstalledBinaryRunsASmokeFlightOutsideTheSourceTree) {
   const std::string dir = test::TempDir("install");
   const std::string prefix = dir + "/prefix";
-  const std::string install = "cmake --install " + std::string(DGKIT_BINARY_DIR) +
+  const std::string install = "cmake --install " + DGKIT_BINARY_DIR +
                               " --component dgsim --prefix " + prefix + " > " + dir +
                               "/install.log 2>&1";
   ASSERT_EQ(std::system(install.c_str()), 0) << test::ReadFile(dir + "/install.log");

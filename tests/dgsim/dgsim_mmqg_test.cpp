@@ -9,6 +9,7 @@
 
 #include "dgkit/common/serial_imu_frame.hpp"
 #include "dgsim_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgsim {
 namespace {
@@ -37,7 +38,7 @@ class DgsimMmqg : public ::testing::Test {
 std::string* DgsimMmqg::dir_;
 
 TEST_F(DgsimMmqg, FramesDecodeToTheSamplesOfTheCsv) {
-  auto layout = si::LoadLayout(DGKIT_SOURCE_DIR "/common/layouts/mmq-g.assumed.json");
+  auto layout = si::LoadLayout(DGKIT_SOURCE_DIR + "/common/layouts/mmq-g.assumed.json");
   ASSERT_TRUE(layout.ok()) << layout.message();
   const std::string bin = test::ReadFile(out() + "/devices/imu_mmqg.bin");
   const test::Csv csv = test::ReadCsv(out() + "/devices/imu_mmqg.csv");

@@ -13,6 +13,7 @@
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
 #include "dgsim/dgsim_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
@@ -127,7 +128,7 @@ TEST_F(DgsimSfrbx, ConvbinRecoversEveryFieldAndDgkitTheSameEphemerides) {
 }
 
 TEST_F(DgsimSfrbx, SinglePointFromTheCaptureAlone) {
-  const std::string dgkit = std::string(DGKIT_BINARY_DIR) + "/ground/dgkit";
+  const std::string dgkit = DGKIT_BINARY_DIR + "/ground/dgkit";
   const auto r = testing::RunCommand(
       dgkit, {"gnss", "--mode", "single", "--rover", sim() + "/devices/ublox.ubx", "-o",
               *dir_ + "/single.pos", "--json", *dir_ + "/single.json"});

@@ -17,11 +17,12 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "test_paths.hpp"
 
 namespace dgsim::test {
 
 inline std::string DgsimBinary() {
-  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
+  return DGKIT_BINARY_DIR + "/tools/dgsim";
 }
 
 // Per process: CTest runs each TEST in its own process, two at a time, so directories (and the

@@ -17,13 +17,14 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include "test_paths.hpp"
 
 using namespace dgkit;
 using namespace dgsim::gnss;
 
 namespace {
 
-const std::string kData = std::string(DGKIT_DATA_DIR) + "/gnss/";
+const std::string kData = DGKIT_DATA_DIR + "/gnss/";
 
 // ---- the test's own LNAV decoder ----
 // Parity equations of IS-GPS-200 Table 20-XIV as masks over d1..d24 (d1 = MSB of 24 bits).

@@ -14,13 +14,14 @@
 #include <fstream>
 #include <numeric>
 #include <sstream>
+#include "test_paths.hpp"
 
 using namespace dgkit;
 using namespace dgsim::gnss;
 
 namespace {
 
-const std::string kGeonet = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk/";
+const std::string kGeonet = DGKIT_DATA_DIR + "/gnss/geonet-rtk/";
 const Eigen::Vector3d kStation3040(-3978241.958, 3382840.234, 3649900.853);
 
 Result<NavData> LoadNav() {
@@ -34,7 +35,7 @@ Result<NavData> LoadNav() {
   ASSERT_TRUE(nav.ok()) << nav.message();
 
 std::string TempFile(const std::string& name, const std::string& text) {
-  std::string p = std::string(DGKIT_BINARY_DIR) + "/dgsim_gnss_" + name;
+  std::string p = DGKIT_BINARY_DIR + "/dgsim_gnss_" + name;
   std::ofstream(p) << text;
   return p;
 }

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include "test_paths.hpp"
 
 using namespace dgkit;
 using namespace dgsim::gnss;
@@ -22,7 +23,7 @@ using namespace dgsim_test;
 
 namespace {
 
-const std::string kNav = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk/30400920.05n";
+const std::string kNav = DGKIT_DATA_DIR + "/gnss/geonet-rtk/30400920.05n";
 
 bool HaveTool(const char* name) {
   std::string cmd = std::string("command -v ") + name + " > /dev/null 2>&1";
@@ -83,7 +84,7 @@ struct RtkFigures {
 // Simulates, converts and solves one flight; files are kept in the build tree for inspection.
 RtkFigures RunFlight(const std::string& name, const AntennaTrajectory& traj, GnssSimConfig c) {
   RtkFigures f;
-  const std::string dir = std::string(DGKIT_BINARY_DIR) + "/dgsim_gnss_rtk/" + name;
+  const std::string dir = DGKIT_BINARY_DIR + "/dgsim_gnss_rtk/" + name;
   std::filesystem::create_directories(dir);
   auto res = SimulateGnss(c, traj);
   EXPECT_TRUE(res.ok()) << res.message();
@@ -242,7 +243,7 @@ TEST(DgsimGnssRtklib, HumidAtmosphereBiasesRtklibHeightsAsPredicted) {
 TEST(DgsimGnssRtklib, SinglePointOnTheBaseIsWithinAFewMetres) {
   REQUIRE_TOOLS();
   GnssSimConfig c = FlightConfig(13);
-  const std::string dir = std::string(DGKIT_BINARY_DIR) + "/dgsim_gnss_rtk/base_spp";
+  const std::string dir = DGKIT_BINARY_DIR + "/dgsim_gnss_rtk/base_spp";
   std::filesystem::create_directories(dir);
   auto res = SimulateGnss(c, Line(c.start));
   ASSERT_TRUE(res.ok()) << res.message();
@@ -250,7 +251,7 @@ TEST(DgsimGnssRtklib, SinglePointOnTheBaseIsWithinAFewMetres) {
   ASSERT_TRUE(WriteFile(dir + "/base.nav", res->base_nav_rinex).ok());
   // The single-point configuration of the GEONET reference results: broadcast iono,
   // Saastamoinen, 15 deg mask.
-  const std::string conf = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk/rtklib-spp-brdc.conf";
+  const std::string conf = DGKIT_DATA_DIR + "/gnss/geonet-rtk/rtklib-spp-brdc.conf";
   std::string cmd = "cd " + dir + " && rnx2rtkp -k " + conf +
                     " -p 0 -e -o spp.pos base.obs base.nav > rnx2rtkp.log 2>&1";
   ASSERT_EQ(RunCommand(cmd), 0) << cmd;

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include "test_paths.hpp"
 
 using namespace dgkit;
 using namespace dgsim::gnss;
@@ -17,7 +18,7 @@ using namespace dgsim_test;
 
 namespace {
 
-const std::string kNav = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk/30400920.05n";
+const std::string kNav = DGKIT_DATA_DIR + "/gnss/geonet-rtk/30400920.05n";
 
 GnssSimConfig BaseConfig(double duration_s) {
   GnssSimConfig c;

@@ -24,6 +24,7 @@
 #include "dgkit/common/log_reader.hpp"
 #include "dgkit/common/ubx.hpp"
 #include "dgkit/hal/ublox_emulator.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {
@@ -68,8 +69,7 @@ TEST(DglogdRun, UnderSystemdOnARealSerialLine) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   // The real u-blox 6 capture, in 512-byte chunks every 20 ms (about 25 kB/s at 115200 baud).
-  const std::string capture_path =
-      std::string(DGKIT_DATA_DIR) + "/gnss/rtklib-ubx/ubx_20080526.ubx";
+  const std::string capture_path = DGKIT_DATA_DIR + "/gnss/rtklib-ubx/ubx_20080526.ubx";
   if (!fs::exists(capture_path)) GTEST_SKIP() << "real data missing: " << capture_path;
   const std::string capture = testing::ReadWholeFile(capture_path);
   ASSERT_FALSE(capture.empty());

@@ -14,6 +14,7 @@
 #include "dgkit/common/log_reader.hpp"
 #include "dgkit/common/ubx.hpp"
 #include "dgkit/firmware/replay.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::firmware {
 namespace {
@@ -87,9 +88,8 @@ class ReplaySmoke : public ::testing::Test {
     // Issue 4, must-show 1: the 10-minute ADIS-300 flight, ADIS16488 at 2460 Hz, u-blox M8 at
     // 10 Hz, PPS, 2 Hz triggers with hot-shoe.
     auto r = RunCommand(
-        Dgsim(),
-        {"--scenario", std::string(DGKIT_SOURCE_DIR) + "/tools/dgsim/scenarios/adis-300-hil.toml",
-         "--out", *sim_});
+        Dgsim(), {"--scenario", DGKIT_SOURCE_DIR + "/tools/dgsim/scenarios/adis-300-hil.toml",
+                  "--out", *sim_});
 #else
     auto r = RunCommand(Dgsim(), {"--preset", "smoke", "--seed", "7", "--out", *sim_});
 #endif

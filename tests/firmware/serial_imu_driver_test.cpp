@@ -13,13 +13,14 @@
 #include "dgkit/common/serial_imu_frame.hpp"
 #include "dgkit/firmware/run.hpp"
 #include "dgkit/hal/sim.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::firmware {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kLayout = std::string(DGKIT_SOURCE_DIR) + "/common/layouts/mmq-g.assumed.json";
+const std::string kLayout = DGKIT_SOURCE_DIR + "/common/layouts/mmq-g.assumed.json";
 
 std::string TempDir(const std::string& name) {
   const fs::path p =

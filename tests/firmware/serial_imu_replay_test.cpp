@@ -12,6 +12,7 @@
 #include "dgkit/common/log_reader.hpp"
 #include "dgkit/common/serial_imu_frame.hpp"
 #include "dgkit/hal/ublox_emulator.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {
@@ -35,8 +36,7 @@ TEST(SerialImuReplay, EveryMmqgFrameIsLoggedVerbatimAtItsArrival) {
   auto rec =
       hal::LoadUbxRecording(sim + "/devices/imu_mmqg.bin", sim + "/devices/imu_mmqg_chunks.csv");
   ASSERT_TRUE(rec.ok()) << rec.status().message();
-  auto layout =
-      serial_imu::LoadLayout(std::string(DGKIT_SOURCE_DIR) + "/common/layouts/mmq-g.assumed.json");
+  auto layout = serial_imu::LoadLayout(DGKIT_SOURCE_DIR + "/common/layouts/mmq-g.assumed.json");
   ASSERT_TRUE(layout.ok()) << layout.status().message();
   std::vector<std::vector<uint8_t>> frames;
   std::vector<int64_t> arrivals;

@@ -16,6 +16,7 @@
 
 #include "dgkit/firmware/config.hpp"
 #include "fwdrivers/fwdrivers_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::firmware {
 namespace {
@@ -85,7 +86,7 @@ std::set<std::string> Words(const std::string& s) {
 // the program exists).
 std::string UnitForThisBuild() {
   std::string unit = ReadFile(kUnit);
-  const std::string built = std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd";
+  const std::string built = DGKIT_BINARY_DIR + "/firmware/dglogd";
   return std::regex_replace(unit, std::regex("/usr/bin/dglogd"), built);
 }
 
@@ -227,8 +228,8 @@ TEST(SystemdUnit, CmakeInstallPlacesEveryFile) {
   const std::string cmake = FindTool("cmake");
   if (cmake.empty()) GTEST_SKIP() << "cmake not on /usr/bin";
   TempDir dir("fw_install");
-  const auto [rc, out] = Shell(cmake + " --install " + std::string(DGKIT_BINARY_DIR) +
-                               " --component dglogd --prefix " + dir.str());
+  const auto [rc, out] =
+      Shell(cmake + " --install " + DGKIT_BINARY_DIR + " --component dglogd --prefix " + dir.str());
   ASSERT_EQ(rc, 0) << out;
   for (const char* f : {"bin/dglogd", "lib/systemd/system/dglogd.service",
                         "lib/sysusers.d/dglogd.conf", "lib/tmpfiles.d/dglogd.conf",

@@ -15,6 +15,7 @@
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/solution_io.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace {
 

@@ -22,6 +22,7 @@
 
 #include "dgkit/common/bytes.hpp"
 #include "dgkit/common/ubx.hpp"
+#include "test_paths.hpp"
 
 namespace gnss_test {
 
@@ -270,7 +271,7 @@ inline std::optional<std::string> ReadText(const std::string& path) {
 // A fresh directory under the build tree for one test's files, named after the test too: CTest
 // runs each test in its own process, in parallel, and two tests must not clobber one directory.
 inline std::string TestDir(const std::string& name) {
-  std::string d = std::string(DGKIT_BINARY_DIR) + "/gnss_test_files/" + name;
+  std::string d = DGKIT_BINARY_DIR + "/gnss_test_files/" + name;
   if (const auto* t = ::testing::UnitTest::GetInstance()->current_test_info())
     d += std::string("-") + t->test_suite_name() + "." + t->name();
   std::filesystem::remove_all(d);

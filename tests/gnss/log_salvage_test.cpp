@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "cli_runner.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {

@@ -16,11 +16,12 @@
 
 #include "dgkit/gnss/solution_io.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
 
-const std::string kGeonet = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk";
+const std::string kGeonet = DGKIT_DATA_DIR + "/gnss/geonet-rtk";
 const char* kBase = "-3978241.958 3382840.234 3649900.853";
 constexpr double kPi = 3.14159265358979323846;
 

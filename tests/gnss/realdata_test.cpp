@@ -22,6 +22,7 @@
 #include "dgkit/gnss/spp.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {

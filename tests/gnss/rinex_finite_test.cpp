@@ -11,11 +11,12 @@
 #include "cli_runner.hpp"
 #include "dgkit/gnss/rinex.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
 
-const std::string kGeonet = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk";
+const std::string kGeonet = DGKIT_DATA_DIR + "/gnss/geonet-rtk";
 const std::string kNav = kGeonet + "/30400920.05n";
 const std::string kObs = kGeonet + "/07590920.05o";
 

@@ -16,6 +16,7 @@
 #include "cli_runner.hpp"
 #include "dgkit/gnss/solution_io.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {

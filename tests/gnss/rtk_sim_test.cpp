@@ -15,6 +15,7 @@
 #include "dgkit/gnss/rtk.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
@@ -38,7 +39,7 @@ const Flight* SimulateFlight(const std::string& preset = "smoke") {
 std::optional<Flight> Simulate(const std::string& preset) {
   std::optional<Flight> f;
   const std::string dir = gnss_test::TestDir("rtk_sim_" + preset);
-  const std::string dgsim = std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
+  const std::string dgsim = DGKIT_BINARY_DIR + "/tools/dgsim";
   auto r = dgkit::testing::RunCommand(dgsim, {"--preset", preset, "--out", dir + "/sim"});
   if (r.exit_code != 0) {
     ADD_FAILURE() << "dgsim failed: " << r.err;

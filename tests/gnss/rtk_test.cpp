@@ -17,11 +17,12 @@
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/solution_io.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
 
-const std::string kGeonet = std::string(DGKIT_DATA_DIR) + "/gnss/geonet-rtk";
+const std::string kGeonet = DGKIT_DATA_DIR + "/gnss/geonet-rtk";
 const std::string kRover = kGeonet + "/07590920.05o";
 const std::string kBase = kGeonet + "/30400920.05o";
 const std::string kNav = kGeonet + "/30400920.05n";

@@ -20,11 +20,12 @@
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
 #include "gnss/gnss_test_util.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::gnss {
 namespace {
 
-const std::string kDir = std::string(DGKIT_DATA_DIR) + "/gnss/ublox-m8-sfrbx";
+const std::string kDir = DGKIT_DATA_DIR + "/gnss/ublox-m8-sfrbx";
 const std::string kUbx = kDir + "/rxm_sfrbx_gps.ubx";
 const std::string kConvNav = kDir + "/rxm_sfrbx_gps.nav";
 
@@ -188,8 +189,8 @@ TEST(GnssSfrbxRealData, DgkitRinexWritesConvbinsEphemerisAndNoParityFailure) {
   REQUIRE_FILE(kUbx);
   REQUIRE_FILE(kConvNav);
   const std::string dir = gnss_test::TestDir("sfrbx_rinex");
-  const auto r = testing::RunCommand(std::string(DGKIT_BINARY_DIR) + "/ground/dgkit",
-                                     {"rinex", kUbx, "-o", dir});
+  const auto r =
+      testing::RunCommand(DGKIT_BINARY_DIR + "/ground/dgkit", {"rinex", kUbx, "-o", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("parity"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no measurement epoch"), std::string::npos) << r.err;

@@ -17,6 +17,7 @@
 #include "dgkit/common/crc32c.hpp"
 #include "dgkit/common/log_writer.hpp"
 #include "dgkit/common/ubx.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit {
 namespace {
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 using testing::DgkitBinary;
 using testing::RunCommand;
 
-const std::string kUbxCapture = std::string(DGKIT_DATA_DIR) + "/gnss/rtklib-ubx/ubx_20080526.ubx";
+const std::string kUbxCapture = DGKIT_DATA_DIR + "/gnss/rtklib-ubx/ubx_20080526.ubx";
 
 class TempDir {
  public:

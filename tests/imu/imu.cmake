@@ -12,8 +12,8 @@ if(DGKIT_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                  ${PROJECT_SOURCE_DIR}/common/src/adis16488.cpp
                  ${PROJECT_SOURCE_DIR}/common/src/bytes.cpp)
   target_include_directories(imu_serial_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/common/include)
-  target_link_libraries(imu_serial_fuzz PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
-  target_compile_definitions(imu_serial_fuzz PRIVATE DGKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(imu_serial_fuzz PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
+                                                dgkit_test_paths)
   target_compile_options(imu_serial_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(imu_serial_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endif()

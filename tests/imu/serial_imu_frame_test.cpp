@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include "test_paths.hpp"
 
 namespace dgkit::serial_imu {
 namespace {

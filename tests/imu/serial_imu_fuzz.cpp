@@ -10,6 +10,7 @@
 
 #include "dgkit/common/adis16488.hpp"
 #include "dgkit/common/serial_imu_frame.hpp"
+#include "test_paths.hpp"
 
 namespace {
 
@@ -31,7 +32,7 @@ constexpr std::string_view kCrcLayout = R"({
 
 const serial_imu::Layout& Layout(int which) {
   static const serial_imu::Layout mmq = [] {
-    auto l = serial_imu::LoadLayout(DGKIT_SOURCE_DIR "/common/layouts/mmq-g.assumed.json");
+    auto l = serial_imu::LoadLayout(DGKIT_SOURCE_DIR + "/common/layouts/mmq-g.assumed.json");
     if (!l.ok()) {
       std::fprintf(stderr, "%s\n", l.message().c_str());
       std::abort();

@@ -20,6 +20,7 @@
 #include "dgkit/ins/imu_text.hpp"
 #include "dgkit/pos/trajectory.hpp"
 #include "dgsim_triad_frame.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::ins::test {
 
@@ -38,10 +39,10 @@ inline int Run(const std::string& cmd) {
 }
 
 inline std::string Dgsim() {
-  return std::string(DGKIT_BINARY_DIR) + "/tools/dgsim";
+  return DGKIT_BINARY_DIR + "/tools/dgsim";
 }
 inline std::string Dgkit() {
-  return std::string(DGKIT_BINARY_DIR) + "/ground/dgkit";
+  return DGKIT_BINARY_DIR + "/ground/dgkit";
 }
 
 // "key = value" lines of a flat TOML (dgsim's truth/imu.toml).

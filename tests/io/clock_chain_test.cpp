@@ -18,6 +18,7 @@
 #include "dgkit/common/log_writer.hpp"
 #include "dgkit/io/clock_model.hpp"
 #include "dgkit/io/imu_log.hpp"
+#include "test_paths.hpp"
 
 namespace dgkit::io {
 namespace {
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 using testing::RunCommand;
 
 std::string Bin(const std::string& rel) {
-  return std::string(DGKIT_BINARY_DIR) + "/" + rel;
+  return DGKIT_BINARY_DIR + "/" + rel;
 }
 
 std::string Tmp(const std::string& name) {

@@ -11,6 +11,7 @@
 #include "dgkit/photo/camera.hpp"
 #include "dgkit/photo/files.hpp"
 #include "photo_test_util.hpp"
+#include "test_paths.hpp"
 
 using dgkit::testing::RunCommand;
 using namespace dgkit::photo;
@@ -125,7 +126,7 @@ TEST_F(PhotoCli, LeftOutPointsAreListed) {
 TEST_F(PhotoCli, ImportsAPhotoModelerExport) {
   // DBAT's Strasbourg block through the CLI (the library comparison is photo_dbat_test): the
   // same σ0 as DBAT's report, the imported block written to OUTDIR/input.
-  const std::string fx = std::string(DGKIT_SOURCE_DIR) + "/tests/photo/data/dbat_sxb/";
+  const std::string fx = DGKIT_SOURCE_DIR + "/tests/photo/data/dbat_sxb/";
   auto r = RunCommand(dgkit::testing::DgkitBinary(),
                       {"ba", "--import", "photomodeler", fx + "w-op0-with-orient-pmexport.txt",
                        "--import-control", fx + "ctrlpts-weighted.txt", "--outlier-k", "1e9", "-o",

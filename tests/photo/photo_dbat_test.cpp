@@ -24,6 +24,7 @@
 
 #include "dgkit/photo/bundle.hpp"
 #include "dgkit/photo/photomodeler.hpp"
+#include "test_paths.hpp"
 
 using namespace dgkit::photo;
 
@@ -175,7 +176,7 @@ void ExpectSameAsDbat(const Compared& c) {
 }  // namespace
 
 TEST(PhotoDbat, StrasbourgAerialBlockMatchesDbat) {
-  const std::string dir = std::string(DGKIT_SOURCE_DIR) + "/tests/photo/data/dbat_sxb/";
+  const std::string dir = DGKIT_SOURCE_DIR + "/tests/photo/data/dbat_sxb/";
   ExpectSameAsDbat(RunAndCompare(dir + "w-op0-with-orient-pmexport.txt",
                                  dir + "ctrlpts-weighted.txt",
                                  dir + "w-op0-with-orient-dbatreport.txt"));
@@ -218,8 +219,7 @@ TEST(PhotoDbat, FuzzImageSizeBeyondIntIsRefused) {
 // Found by photo_fuzz (docs/robustness.md): a marked point on photo 4.4e47 overflowed the
 // conversion to long (UBSan); refused as a photo not in the image list.
 TEST(PhotoDbat, FuzzMarkedPointPhotoIdBeyondLongIsRefused) {
-  std::ifstream in(std::string(DGKIT_SOURCE_DIR) +
-                   "/tests/photo/data/dbat_sxb/w-op0-with-orient-pmexport.txt");
+  std::ifstream in(DGKIT_SOURCE_DIR + "/tests/photo/data/dbat_sxb/w-op0-with-orient-pmexport.txt");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string mark = "   0      333 2158.2500 1135.5000";
   const size_t at = text.find(mark);

@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "test_paths.hpp"
 #include "ublox/ublox_sim_harness.hpp"
 #include "ubx/ubx_test_util.hpp"
 

@@ -11,10 +11,11 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include "test_paths.hpp"
 
 namespace {
 
-const std::string kDgkit = DGKIT_BINARY_DIR "/ground/dgkit";
+const std::string kDgkit = DGKIT_BINARY_DIR + "/ground/dgkit";
 const std::string kData = DGKIT_DATA_DIR;
 const std::string kUbx = kData + "/gnss/rtklib-ubx/ubx_20080526.ubx";
 const std::string kM8t = kData + "/gnss/gpsd/ublox-neo-m8t.log";

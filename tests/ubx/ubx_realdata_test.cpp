@@ -16,6 +16,7 @@
 #include "dgkit/common/time.hpp"
 #include "dgkit/common/ubx.hpp"
 #include "dgkit/common/ubx_messages.hpp"
+#include "test_paths.hpp"
 #include "ubx/ubx_test_util.hpp"
 
 namespace dgkit::ubx {
