@@ -18,14 +18,13 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_erro
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
 
-# The firmware's threaded tests (rings, pipeline, the drivers' threads, replay, the daemon).
-# firmware_faults_test is left out for now: under TSan 2 of its 3 tests fail without any TSan
-# report (they signal the daemon at fixed times after its spawn, tuned on a release daemon's
-# start-up; docs/robustness.md, "Sanitizers"). To put back once the test waits for the start.
+# The firmware's threaded tests (rings, pipeline, the drivers' threads, replay, the daemon, and
+# the daemon killed, stopped and starved of disk: firmware_faults_test, whose signals are timed
+# from the replay's start, not from the spawn, so a TSan daemon's slow start is not a failure).
 tsan_tests=(firmware_spsc_ring_test firmware_pipeline_test firmware_adis16488_driver_test
             firmware_serial_imu_driver_test fwdrivers_gpio_driver_test fwdrivers_status_socket_test
             fwdrivers_device_drivers_test firmware_replay_test dglogd_run_test
-            firmware_serial_imu_replay_test)
+            firmware_serial_imu_replay_test firmware_replay_faults_test firmware_faults_test)
 
 stamp() { date +%s; }
 for stage in "${stages[@]}"; do

@@ -26,10 +26,9 @@ fi
 # --- issue 14: sanitizers and the fuzz smoke run (docs/robustness.md) -----------------------------
 # The whole suite under ASan + UBSan and the firmware's threaded tests under TSan
 # (tools/sanitize.sh), then a fuzz smoke run of every libFuzzer target (tools/fuzz.sh,
-# DGKIT_FUZZ_SMOKE_S seconds each, default 15). Opt-in with DGKIT_CI_HARDEN=1 until both stages
-# have run clean once and fit the 40-minute CI budget (docs/robustness.md, "In CI": the full ASan
-# suite has not run yet and the TSan build alone took 42 min on the shared machine).
-if [ -z "${DGKIT_TEST_LABELS:-}" ] && [ "${DGKIT_CI_HARDEN:-0}" = 1 ]; then
+# DGKIT_FUZZ_SMOKE_S seconds each, default 15; the asan stage built them). Part of every full run;
+# DGKIT_CI_HARDEN=0 leaves them out (a quick local check; CI always runs them).
+if [ -z "${DGKIT_TEST_LABELS:-}" ] && [ "${DGKIT_CI_HARDEN:-1}" != 0 ]; then
   SANITIZE_JOBS=$jobs tools/sanitize.sh asan tsan
   FUZZ_JOBS=$jobs tools/fuzz.sh "${DGKIT_FUZZ_SMOKE_S:-15}"
 fi
