@@ -15,33 +15,13 @@
 
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/ins/mechanization.hpp"
+#include "filter_core.hpp"
 
 namespace dgkit::ins {
 
 namespace {
 
-constexpr int kN = 36;
-constexpr int kP = 0, kV = 3, kA = 6, kBg = 9, kBa = 12, kSg = 15, kSa = 18, kL = 21, kG = 24;
-// Axis misalignments: the gyro's 6 off-diagonals relative to the accelerometer triad (01 02 10
-// 12 20 21), the accelerometer's 3 symmetric ones (01 02 12).
-constexpr int kMg = 27, kMa = 33;
-constexpr int kNav = 9;  // position, velocity, attitude: the rows of F that are not diagonal
-using Mat = Eigen::Matrix<double, kN, kN>;
-using Vec = Eigen::Matrix<double, kN, 1>;
-
-// The transition Φ = I + FT + (FT)²/2 of this error model: dense in the 9 navigation rows,
-// diagonal in the others (the sensor and GNSS errors are Gauss–Markov or constant), so Φ·P·Φᵀ
-// costs 2·9·n² instead of 2·n³.
-template <typename S>
-struct SparsePhi {
-  Eigen::Matrix<S, kNav, kN> A;      // rows 0..8
-  Eigen::Matrix<S, kN - kNav, 1> d;  // diagonal of rows 9..n−1
-  template <typename T>
-  SparsePhi<T> Cast() const {
-    return {A.template cast<T>(), d.template cast<T>()};
-  }
-};
-using Phi9 = SparsePhi<double>;
+using namespace detail;  // NOLINT: the core's state layout and types
 
 Phi9 IdentityPhi() {
   Phi9 p;
@@ -220,26 +200,19 @@ double Gyrocompass(const Eigen::Vector3d& w_b, double roll_rad, double pitch_rad
   return std::atan2(-w_l.y(), w_l.x());
 }
 
-Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<GnssFix>& gnss,
-                                   const LcOptions& o, const ProgressFn& progress) {
+namespace detail {
+
+void PhiTimes(const Phi9& f, Eigen::MatrixXd* m) {
+  const Eigen::Matrix<double, kNav, Eigen::Dynamic> top = f.A * (*m);
+  m->bottomRows(kN - kNav) = f.d.asDiagonal() * m->bottomRows(kN - kNav);
+  m->topRows(kNav) = top;
+}
+
+Result<LcResult> RunFilter(const io::ImuSeries& imu, const std::vector<GnssFix>& gnss,
+                           MeasurementSource& source, const LcOptions& o,
+                           const ProgressFn& progress, const std::string& name) {
   const auto& S = imu.samples;
-  if (S.size() < 2) return Status::Error(imu.source + ": fewer than 2 IMU samples");
-  if (gnss.empty()) return Status::Error("GNSS: no position solutions");
-  for (size_t i = 1; i < gnss.size(); ++i)
-    if (!(gnss[i - 1].t < gnss[i].t))
-      return Status::Error("GNSS: solution " + std::to_string(i) + " (t " +
-                           std::to_string(gnss[i].t.seconds()) +
-                           " s) does not follow its predecessor");
   const GpsTime t_imu0 = S.front().t, t_imu1 = S.back().t;
-  if (gnss.back().t < t_imu0 || gnss.front().t > t_imu1) {
-    char b[256];
-    std::snprintf(b, sizeof b,
-                  "GNSS solutions span %.3f .. %.3f s, the IMU (%s) %.3f .. %.3f s (GPS "
-                  "seconds): no overlap",
-                  gnss.front().t.seconds(), gnss.back().t.seconds(), imu.source.c_str(),
-                  t_imu0.seconds(), t_imu1.seconds());
-    return Status::Error(b);
-  }
   const double T_nom = imu.nominal_rate_hz > 0 ? 1.0 / imu.nominal_rate_hz : S[1].dt_s;
   LcResult res;
   LcStats& st = res.stats;
@@ -398,7 +371,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   // One node per GNSS epoch and per cov_step_s without one: reserve both (a reallocation would
   // copy every node).
   if (o.smooth)
-    nodes.reserve(gnss.size() +
+    nodes.reserve(source.Count() +
                   static_cast<size_t>(static_cast<double>(t_imu1 - s0.t) * 1e-9 /
                                       std::max(o.cov_step_s, 1e-3)) +
                   16);
@@ -412,23 +385,9 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     if (o.smooth) nodes.push_back(n0);
     out.back().cov = pos::Pack(P.block<9, 9>(0, 0));
   }
-  // GNSS interval (for outage detection).
-  std::vector<double> gdt;
-  for (size_t i = ga + 1; i < gnss.size() && i < ga + 200; ++i)
-    gdt.push_back(static_cast<double>(gnss[i].t - gnss[i - 1].t) * 1e-9);
-  std::sort(gdt.begin(), gdt.end());
-  const double g_interval = gdt.empty() ? 1.0 : gdt[gdt.size() / 2];
-  for (size_t i = 0; i < gnss.size(); ++i)
-    if (gnss[i].t >= t_imu0 && gnss[i].t <= t_imu1) ++st.gnss_in_span;
-  st.gnss_outside = gnss.size() - st.gnss_in_span;
-
-  size_t gi = ga;  // next GNSS fix to use (the alignment fix itself initialised the state)
-  while (gi < gnss.size() && gnss[gi].t <= s0.t) ++gi;
-  st.gnss_outside += gi - ga;  // fixes before the start of the INS (the alignment fix)
-  GpsTime t_last_fix = gnss[ga].t;
+  source.Start(ga, s0.t, &st);
   Eigen::Vector3d acc_dth = Eigen::Vector3d::Zero(), acc_dv = Eigen::Vector3d::Zero();
   double acc_T = 0;
-  int consecutive_rejects = 0;
   const double Rg = 6.371e6;
   Increment prev_inc;
   // T̂⁻¹ of both triads, recomputed after each correction.
@@ -478,7 +437,8 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
     acc_dv += inc.dv_b_mps;
     acc_T += dt;
     ++st.imu_samples;
-    const bool fix_due = gi < gnss.size() && gnss[gi].t <= smp.t;
+    const std::optional<GpsTime> t_next = source.NextTime();
+    const bool fix_due = t_next && *t_next <= smp.t;
     const bool last = k + 1 == S.size();
     if (fix_due || acc_T >= o.cov_step_s - 0.5 * T_nom || last) {
       // ---- Covariance propagation over acc_T with the mean rates ----
@@ -537,54 +497,21 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
       acc_T = 0;
 
       // ---- GNSS update(s) ----
-      while (gi < gnss.size() && gnss[gi].t <= smp.t) {
-        const GnssFix& fx = gnss[gi++];
-        if (static_cast<double>(fx.t - t_last_fix) * 1e-9 > 2.5 * g_interval)
-          st.outages.push_back({t_last_fix, static_cast<double>(fx.t - t_last_fix) * 1e-9});
-        NavState& ns = mech.mutable_state();
-        const Eigen::Matrix3d Rb = ns.q_b_n.toRotationMatrix();
-        const Eigen::Matrix3d R_n_e = rot::RneFromLatLon(ns.lat_rad, ns.lon_rad);
-        const double back_s = static_cast<double>(ns.t - fx.t) * 1e-9;
-        const Eigen::Vector3d lever_n = Rb * lever;
-        const Eigen::Vector3d ant_e = EcefOf(ns) - R_n_e * (ns.v_n_mps * back_s) + R_n_e * lever_n;
-        const Eigen::Vector3d y = R_n_e.transpose() * (fx.r_e_m - ant_e) - gnss_bias;
-        Eigen::Matrix3d Rm =
-            R_n_e.transpose() * fx.cov_e_m2 * R_n_e * std::pow(o.gnss_sigma_scale, 2) +
-            I3 * o.gnss_sigma_floor_m * o.gnss_sigma_floor_m;
-        Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
-        H.block<3, 3>(0, kP) = I3;
-        H.block<3, 3>(0, kA) = -rot::Skew(lever_n);
-        if (o.estimate_lever_arm) H.block<3, 3>(0, kL) = Rb;
-        if (gnss_gm) H.block<3, 3>(0, kG) = I3;
-        const Eigen::Matrix<double, kN, 3> PHt = P * H.transpose();
-        const Eigen::Matrix3d Sm = H * PHt + Rm;
-        const Eigen::LLT<Eigen::Matrix3d> llt(Sm);
-        if (llt.info() != Eigen::Success || !y.allFinite()) {
-          ++st.gnss_rejected;
-          continue;
-        }
-        const double d2 = y.dot(llt.solve(y));
-        if (d2 > o.gate_chi2) {
-          if (consecutive_rejects < o.max_consecutive_rejects) {
-            ++consecutive_rejects;
-            ++st.gnss_rejected;
-            t_last_fix = fx.t;
-            continue;
-          }
-          ++st.gnss_forced;
-        }
-        consecutive_rejects = 0;
-        const Eigen::Matrix<double, kN, 3> K = llt.solve(PHt.transpose()).transpose();
-        const Vec dx = K * y;
-        // Symmetric form P − K S Kᵀ (exactly symmetric, O(n²) with a 3-row measurement).
-        P -= K * Sm * K.transpose();
-        P = 0.5 * (P + P.transpose());
-        Correct(dx, &ns, &bg, &ba, &sg, &sa, &lever, &gnss_bias, &Mg, &Ma);
+      source.Propagated(Phi);
+      UpdateContext ctx;
+      ctx.ns = &mech.mutable_state();
+      ctx.P = &P;
+      ctx.lever = &lever;
+      ctx.gnss_bias = &gnss_bias;
+      ctx.st = &st;
+      ctx.correct = [&](const Vec& dx) {
+        Correct(dx, &mech.mutable_state(), &bg, &ba, &sg, &sa, &lever, &gnss_bias, &Mg, &Ma);
         update_T_inv();
         node.dx += dx;
-        ++st.gnss_used;
-        t_last_fix = fx.t;
-      }
+      };
+      for (std::optional<GpsTime> tn = source.NextTime(); tn && *tn <= smp.t;
+           tn = source.NextTime())
+        source.UpdateNext(ctx);
       // The node sits at this IMU sample, which always enters the output. The forward
       // covariance of the samples since the last node: from its posterior to this prior.
       out.push_back(ToSample(mech.state()));
@@ -630,7 +557,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   st.r_b_ant_sigma_m = P.block<3, 3>(kL, kL).diagonal().cwiseSqrt();
   st.gyro_misalignment = Mg;
   st.accel_misalignment = Ma;
-  res.forward.source = "dgkit ins LC forward (" + imu.source + ")";
+  res.forward.source = "dgkit ins " + name + " forward (" + imu.source + ")";
 
   if (!o.smooth) return res;
 
@@ -643,7 +570,7 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   } else {
     sm.samples.swap(res.forward.samples);
   }
-  sm.source = "dgkit ins LC + RTS (" + imu.source + ")";
+  sm.source = "dgkit ins " + name + " + RTS (" + imu.source + ")";
   const size_t J = nodes.size();
   Vec e_next = Vec::Zero();  // smoothed error after the next node's update
   Mat Ps_next = UnpackFull(nodes[J - 1].P_post);
@@ -699,6 +626,131 @@ Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<G
   }
   std::reverse(res.sensor_smoothed.begin(), res.sensor_smoothed.end());
   return res;
+}
+
+}  // namespace detail
+
+namespace {
+
+// The loosely coupled measurement: the GNSS antenna position with its covariance.
+class PositionSource final : public MeasurementSource {
+ public:
+  PositionSource(const std::vector<GnssFix>& gnss, const LcOptions& o, GpsTime t_imu0,
+                 GpsTime t_imu1)
+      : gnss_(gnss), o_(o), t_imu0_(t_imu0), t_imu1_(t_imu1) {}
+  size_t Count() const override { return gnss_.size(); }
+  void Start(size_t ga, GpsTime t0, LcStats* st_out) override {
+    st_ = st_out;
+    const auto& gnss = gnss_;
+    LcStats& st = *st_;
+    // GNSS interval (for outage detection).
+    std::vector<double> gdt;
+    for (size_t i = ga + 1; i < gnss.size() && i < ga + 200; ++i)
+      gdt.push_back(static_cast<double>(gnss[i].t - gnss[i - 1].t) * 1e-9);
+    std::sort(gdt.begin(), gdt.end());
+    g_interval_ = gdt.empty() ? 1.0 : gdt[gdt.size() / 2];
+    for (size_t i = 0; i < gnss.size(); ++i)
+      if (gnss[i].t >= t_imu0_ && gnss[i].t <= t_imu1_) ++st.gnss_in_span;
+    st.gnss_outside = gnss.size() - st.gnss_in_span;
+    gi_ = ga;  // next GNSS fix to use (the alignment fix itself initialised the state)
+    while (gi_ < gnss.size() && gnss[gi_].t <= t0) ++gi_;
+    st.gnss_outside += gi_ - ga;  // fixes before the start of the INS (the alignment fix)
+    t_last_fix_ = gnss[ga].t;
+  }
+  std::optional<GpsTime> NextTime() const override {
+    if (gi_ < gnss_.size()) return gnss_[gi_].t;
+    return std::nullopt;
+  }
+  void UpdateNext(UpdateContext& ctx) override;
+
+ private:
+  const std::vector<GnssFix>& gnss_;
+  const LcOptions& o_;
+  GpsTime t_imu0_, t_imu1_;
+  LcStats* st_ = nullptr;
+  size_t gi_ = 0;
+  double g_interval_ = 1.0;
+  GpsTime t_last_fix_;
+  int consecutive_rejects_ = 0;
+};
+
+void PositionSource::UpdateNext(UpdateContext& ctx) {
+  const LcOptions& o = o_;
+  LcStats& st = *st_;
+  Mat& P = *ctx.P;
+  const Eigen::Vector3d& lever = *ctx.lever;
+  const Eigen::Vector3d& gnss_bias = *ctx.gnss_bias;
+  const Eigen::Matrix3d I3 = Eigen::Matrix3d::Identity();
+  const bool gnss_gm = o.gnss_correlated_sigma_m > 0 && o.gnss_correlation_s > 0;
+  const GnssFix& fx = gnss_[gi_++];
+  if (static_cast<double>(fx.t - t_last_fix_) * 1e-9 > 2.5 * g_interval_)
+    st.outages.push_back({t_last_fix_, static_cast<double>(fx.t - t_last_fix_) * 1e-9});
+  NavState& ns = *ctx.ns;
+  const Eigen::Matrix3d Rb = ns.q_b_n.toRotationMatrix();
+  const Eigen::Matrix3d R_n_e = rot::RneFromLatLon(ns.lat_rad, ns.lon_rad);
+  const double back_s = static_cast<double>(ns.t - fx.t) * 1e-9;
+  const Eigen::Vector3d lever_n = Rb * lever;
+  const Eigen::Vector3d ant_e = EcefOf(ns) - R_n_e * (ns.v_n_mps * back_s) + R_n_e * lever_n;
+  const Eigen::Vector3d y = R_n_e.transpose() * (fx.r_e_m - ant_e) - gnss_bias;
+  Eigen::Matrix3d Rm = R_n_e.transpose() * fx.cov_e_m2 * R_n_e * std::pow(o.gnss_sigma_scale, 2) +
+                       I3 * o.gnss_sigma_floor_m * o.gnss_sigma_floor_m;
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.block<3, 3>(0, kP) = I3;
+  H.block<3, 3>(0, kA) = -rot::Skew(lever_n);
+  if (o.estimate_lever_arm) H.block<3, 3>(0, kL) = Rb;
+  if (gnss_gm) H.block<3, 3>(0, kG) = I3;
+  const Eigen::Matrix<double, kN, 3> PHt = P * H.transpose();
+  const Eigen::Matrix3d Sm = H * PHt + Rm;
+  const Eigen::LLT<Eigen::Matrix3d> llt(Sm);
+  if (llt.info() != Eigen::Success || !y.allFinite()) {
+    ++st.gnss_rejected;
+    return;
+  }
+  const double d2 = y.dot(llt.solve(y));
+  if (d2 > o.gate_chi2) {
+    if (consecutive_rejects_ < o.max_consecutive_rejects) {
+      ++consecutive_rejects_;
+      ++st.gnss_rejected;
+      t_last_fix_ = fx.t;
+      return;
+    }
+    ++st.gnss_forced;
+  }
+  consecutive_rejects_ = 0;
+  const Eigen::Matrix<double, kN, 3> K = llt.solve(PHt.transpose()).transpose();
+  const Vec dx = K * y;
+  // Symmetric form P − K S Kᵀ (exactly symmetric, O(n²) with a 3-row measurement).
+  P -= K * Sm * K.transpose();
+  P = 0.5 * (P + P.transpose());
+  ctx.correct(dx);
+  ++st.gnss_used;
+  t_last_fix_ = fx.t;
+}
+
+}  // namespace
+
+Result<LcResult> RunLooselyCoupled(const io::ImuSeries& imu, const std::vector<GnssFix>& gnss,
+                                   const LcOptions& o, const ProgressFn& progress) {
+  const auto& S = imu.samples;
+  if (S.size() < 2) return Status::Error(imu.source + ": fewer than 2 IMU samples");
+  if (gnss.empty()) return Status::Error("GNSS: no position solutions");
+  for (size_t i = 1; i < gnss.size(); ++i)
+    if (!(gnss[i - 1].t < gnss[i].t))
+      return Status::Error("GNSS: solution " + std::to_string(i) + " (t " +
+                           std::to_string(gnss[i].t.seconds()) +
+                           " s) does not follow its predecessor");
+  const GpsTime t_imu0 = S.front().t, t_imu1 = S.back().t;
+  if (gnss.back().t < t_imu0 || gnss.front().t > t_imu1) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "GNSS solutions span %.3f .. %.3f s, the IMU (%s) %.3f .. %.3f s (GPS "
+                  "seconds): no overlap",
+                  gnss.front().t.seconds(), gnss.back().t.seconds(), imu.source.c_str(),
+                  t_imu0.seconds(), t_imu1.seconds());
+    return Status::Error(b);
+  }
+  PositionSource source(gnss, o, t_imu0, t_imu1);
+  return RunFilter(imu, gnss, source, o, progress, "LC");
 }
 
 }  // namespace dgkit::ins
