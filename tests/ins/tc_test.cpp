@@ -18,6 +18,7 @@
 #include <string>
 
 #include "dgkit/common/rotation.hpp"
+#include "dgkit/gnss/dd_model.hpp"
 #include "dgkit/gnss/rinex.hpp"
 #include "dgkit/gnss/rtk.hpp"
 #include "dgkit/gnss/ubx_input.hpp"
@@ -270,15 +271,28 @@ TEST(InsTc, ThreeSatellitesForSixtySeconds) {
   }
   ASSERT_GT(t0, 0) << "no straight 60 s line";
   const double t1 = t0 + 60;
-  // Keep 3 satellites present at the start of the window (the first three PRNs tracked with
-  // phase), drop the rest in the window.
+  // Keep 3 satellites above the mask through the window, drop the rest there. Which 3: the
+  // elevations at the window's start from the base (printed; DGKIT_TC_KEEP="a,b,c" overrides).
   gnss::ObsData rover = f->rover.obs;
   std::set<int> keep;
-  for (const auto& e : rover.epochs) {
-    if (e.t.seconds() < t0) continue;
-    for (const auto& s : e.sats)
-      if (s.sat.sys == gnss::System::kGps && keep.size() < 3) keep.insert(s.sat.prn);
-    break;
+  std::vector<std::pair<double, int>> els;
+  {
+    const auto bi = gnss::NearestBaseEpoch(f->base.epochs, GpsTime::FromSeconds(t0), 30);
+    ASSERT_TRUE(bi.has_value());
+    const auto& be = f->base.epochs[*bi];
+    for (const auto& s : be.sats) {
+      const auto z = gnss::ComputeZeroDiff(f->nav, s, be.t, f->base_r_e_m, -1, true,
+                                           gnss::DiffModelOptions(0.7));
+      if (z.ok && z.has_cp) els.push_back({rot::RadToDeg(z.el_rad), s.sat.prn});
+    }
+    std::sort(els.rbegin(), els.rend());
+    for (const auto& [el, prn] : els) std::printf("PRN %d el %.1f deg\n", prn, el);
+  }
+  if (const char* k = std::getenv("DGKIT_TC_KEEP")) {
+    int a, b, c;
+    if (std::sscanf(k, "%d,%d,%d", &a, &b, &c) == 3) keep = {a, b, c};
+  } else {
+    for (size_t i = 0; i < els.size() && keep.size() < 3; ++i) keep.insert(els[i].second);
   }
   ASSERT_EQ(keep.size(), 3u);
   for (auto& e : rover.epochs) {
