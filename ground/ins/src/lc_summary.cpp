@@ -52,4 +52,24 @@ std::string LcSummaryJson(const LcOptions& options, const LcResult& result,
   return JsonText(j, 2);
 }
 
+std::string TcSummaryJson(const TcStats& t) {
+  nlohmann::json j;
+  j["rover_epochs"] = t.rover_epochs;
+  j["no_base_epoch"] = t.no_base;
+  j["dd_epochs"] = t.dd_epochs;
+  j["dd_phase_epochs"] = t.phase_epochs;
+  j["fixed_epochs"] = t.fixed_epochs;
+  j["fixed_ratio"] = t.fixed_ratio();
+  j["epochs_with_2_3_satellites"] = t.few_sat_epochs;
+  j["dd_rows"] = {{"phase", t.dd_phase_rows}, {"code", t.dd_code_rows}};
+  j["slips"] = {{"lli", t.slips_lli},
+                {"outage", t.slips_outage},
+                {"innovation", t.slips_jump},
+                {"total", t.slips_lli + t.slips_outage + t.slips_jump}};
+  j["fixes"] = {{"accepted", t.fixes}, {"refused_success_rate", t.fixes_refused}};
+  j["alignment_rtk_solutions"] = t.align_solutions;
+  j["rover_clock_abs_max_s"] = t.clock_abs_max_s;
+  return JsonText(j, 2);
+}
+
 }  // namespace dgkit::ins

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dgkit/ins/lc_filter.hpp"
+#include "dgkit/ins/tc_filter.hpp"
 #include "dgkit/io/imu_series.hpp"
 
 namespace dgkit::ins {
@@ -21,5 +22,9 @@ struct LcSummaryFiles {
 std::string LcSummaryJson(const LcOptions& options, const LcResult& result,
                           const io::ImuSeries& imu, size_t gnss_solutions,
                           const LcSummaryFiles& files);
+
+// The `tc` object the tightly coupled run adds to that summary (docs/pos.md "dgkit pos"): DD
+// epochs, fixed ratio, slips, fixes (one JSON object, indent 2).
+std::string TcSummaryJson(const TcStats& stats);
 
 }  // namespace dgkit::ins
