@@ -10,9 +10,9 @@ if(TARGET dgkit_ins AND TARGET dgkit_gnss)
                  LABELS integration slow TIMEOUT 300)
   add_dependencies(ins_lc_test dgsim dgkit)
 endif()
-# The tightly coupled filter + RTS on dgsim's UAV-ADIS-300 (runs the dgsim binary).
+# The tightly coupled filter + RTS on dgsim's UAV-ADIS-300 (runs dgsim, dglogd --replay, dgkit pos).
 if(TARGET dgkit_ins AND TARGET dgkit_gnss)
   dgkit_add_test(NAME ins_tc_test SOURCES ins/tc_test.cpp LIBS dgkit::ins dgkit::gnss
                  LABELS integration slow TIMEOUT 300)
-  add_dependencies(ins_tc_test dgsim)
+  add_dependencies(ins_tc_test dgsim dgkit dglogd)
 endif()

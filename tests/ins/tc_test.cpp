@@ -17,6 +17,9 @@
 #include <set>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
 #include "dgkit/common/rotation.hpp"
 #include "dgkit/gnss/dd_model.hpp"
 #include "dgkit/gnss/rinex.hpp"
@@ -26,6 +29,7 @@
 #include "dgkit/ins/lc_filter.hpp"
 #include "dgkit/ins/tc_filter.hpp"
 #include "dgkit/pos/payload.hpp"
+#include "dgkit/pos/pos_io.hpp"
 #include "ins/ins_test_util.hpp"
 
 namespace dgkit::ins {
@@ -353,6 +357,58 @@ TEST(InsTc, BaseOfAnotherDayIsRefusedWithItsName) {
   auto r2 = RunTightlyCoupled(f->imu, InputOf(*f, late), f->tco);
   ASSERT_FALSE(r2.ok());
   EXPECT_NE(r2.message().find("no overlap"), std::string::npos) << r2.message();
+}
+
+// The flight through dglogd --replay and `dgkit pos LOG --tc` (the IMU through the clock model,
+// the rover's raw observations from the log's gnss_raw records): the POS against the truth, the
+// JSON's TC counters; a base file of another day is one line naming it, exit 1.
+TEST(InsTc, CliOnReplayedLog) {
+  Flight* f = TheFlight();
+  ASSERT_TRUE(f->ok) << f->why;
+  const std::string log = f->dir + "/log", out = f->dir + "/tc.bin", js = f->dir + "/tc.json";
+  auto rp = testing::RunCommand(std::string(DGKIT_BINARY_DIR) + "/firmware/dglogd",
+                                {"--replay", f->sim, "--out", log});
+  ASSERT_EQ(rp.exit_code, 0) << rp.err;
+  char bp[128];
+  std::snprintf(bp, sizeof bp, "%.4f,%.4f,%.4f", f->base_r_e_m.x(), f->base_r_e_m.y(),
+                f->base_r_e_m.z());
+  auto r = testing::RunCommand(testing::DgkitBinary(),
+                               {"pos", log, "--payload", f->sim + "/payload.toml", "--tc", "--base",
+                                f->sim + "/base/base.obs", "--base-pos", bp, "--nav",
+                                f->sim + "/base/base.nav", "-o", out, "--json", js});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  std::ifstream jf(js);
+  const nlohmann::json j = nlohmann::json::parse(jf);
+  EXPECT_EQ(j["mode"], "tc+rts");
+  EXPECT_GT(j["tc"]["dd_epochs"].get<double>(), 0.95 * j["tc"]["rover_epochs"].get<double>());
+  EXPECT_GT(j["tc"]["fixed_ratio"].get<double>(), 0.9);
+  EXPECT_GT(j["tc"]["slips"]["total"].get<int>(), 0);
+  auto pos = pos::ReadBinary(out);
+  ASSERT_TRUE(pos.ok()) << pos.message();
+  const auto acc = test::Summarize(test::Errors(*pos, f->truth, f->static_end_s, 10));
+  std::printf("%s dgkit pos LOG --tc (TC + RTS): %s\n", f->preset.c_str(),
+              test::Describe(acc).c_str());
+  EXPECT_LT(acc.pos_3d_rms_m, 0.03);
+  // A base of another day.
+  gnss::ObsData late = f->base;
+  for (auto& e : late.epochs) e.t = e.t + 86400 * kNsPerSecond;
+  const std::string late_obs = f->dir + "/base_next_day.obs";
+  ASSERT_TRUE(gnss::WriteRinexObs(late_obs, late).ok());
+  auto bad = testing::RunCommand(
+      testing::DgkitBinary(),
+      {"pos", log, "--payload", f->sim + "/payload.toml", "--tc", "--base", late_obs, "--base-pos",
+       bp, "--nav", f->sim + "/base/base.nav", "-o", f->dir + "/bad.bin"});
+  EXPECT_EQ(bad.exit_code, 1);
+  std::printf("%s", bad.err.c_str());
+  EXPECT_NE(bad.err.find("dgkit pos: " + late_obs + ": base epochs span"), std::string::npos)
+      << bad.err;
+  EXPECT_NE(bad.err.find("no base epoch within 30 s"), std::string::npos) << bad.err;
+  // --tc without --base: usage.
+  auto usage = testing::RunCommand(
+      testing::DgkitBinary(),
+      {"pos", log, "--payload", f->sim + "/payload.toml", "--tc", "-o", f->dir + "/bad.bin"});
+  EXPECT_EQ(usage.exit_code, 2) << usage.err;
 }
 
 }  // namespace
