@@ -317,9 +317,14 @@ void DdSource::UpdateNext(UpdateContext& ctx) {
     if (ref >= 0)
       for (int prn : phase_sats)
         if (prn != ref) used_phase.push_back(prn);
+    // With every phase row's ambiguity held, the code rows (σ 100× the phase's) carry 10⁻⁴ of
+    // the information and most of the cost: left out (code_when_fixed).
+    bool held = ref >= 0 && !used_phase.empty() && amb_[static_cast<size_t>(ref)].held;
+    for (int prn : used_phase) held = held && amb_[static_cast<size_t>(prn)].held;
     std::vector<int> used_code;
-    for (int prn : sats)
-      if (prn != rc) used_code.push_back(prn);
+    if (!held || o_.code_when_fixed)
+      for (int prn : sats)
+        if (prn != rc) used_code.push_back(prn);
     const int np = static_cast<int>(used_phase.size()), nc = static_cast<int>(used_code.size());
     const int m = np + nc;
     if (m == 0) break;

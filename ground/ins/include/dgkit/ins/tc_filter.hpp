@@ -35,6 +35,9 @@ struct TcOptions {
   double phase_sigma_a_m = 0.003;
   double phase_sigma_b_m = 0.003;
   double code_phase_ratio = 100.0;
+  // DD code rows also in epochs whose phase rows all have held ambiguities (they add 10⁻⁴ of the
+  // phase's weight and half the update's cost).
+  bool code_when_fixed = false;
   double amb_init_sigma_cycles = 30.0;
   double amb_process_sigma_cycles = 1e-4;  // per epoch
   double max_outage_s = 1.0;               // a satellite absent longer restarts its ambiguity
