@@ -391,6 +391,57 @@ TEST(InsTc, ThreeSatellitesForSixtySeconds) {
   }
 }
 
+// An unflagged cycle slip (+1 cycle on one satellite's phase from an epoch on, no loss-of-lock
+// flag, no gap): the INS prediction catches it (the phase DD innovation against its σ), the
+// ambiguity restarts and is fixed again, and the solution does not take the 19 cm.
+TEST(InsTc, UnflaggedSlipIsCaughtByTheInsPrediction) {
+  Flight* f = TheFlight();
+  ASSERT_TRUE(f->ok) << f->why;
+  const double t_slip = f->static_end_s + 200;
+  gnss::ObsData rover = f->rover.obs;
+  // The satellite: the second highest at the base then (the highest is the DD reference).
+  const auto bi = gnss::NearestBaseEpoch(f->base.epochs, GpsTime::FromSeconds(t_slip), 30);
+  ASSERT_TRUE(bi.has_value());
+  std::vector<std::pair<double, int>> els;
+  for (const auto& s : f->base.epochs[*bi].sats) {
+    const auto z = gnss::ComputeZeroDiff(f->nav, s, f->base.epochs[*bi].t, f->base_r_e_m, -1, true,
+                                         gnss::DiffModelOptions(0.7));
+    if (z.ok && z.has_cp) els.push_back({z.el_rad, s.sat.prn});
+  }
+  std::sort(els.rbegin(), els.rend());
+  ASSERT_GE(els.size(), 2u);
+  const int prn = els[1].second;
+  size_t slipped = 0;
+  for (auto& e : rover.epochs) {
+    if (e.t.seconds() < t_slip) continue;
+    for (auto& so : e.sats) {
+      if (so.sat.sys != gnss::System::kGps || so.sat.prn != prn) continue;
+      for (int k = 0; k < so.num_signals; ++k)
+        if (so.signals[k].band == '1' && so.signals[k].has_cp()) {
+          so.signals[k].cp_cycles += 1.0;
+          ++slipped;
+        }
+    }
+  }
+  ASSERT_GT(slipped, 0u);
+  auto tc = RunTightlyCoupled(f->imu, InputOf(*f, rover), f->tco);
+  ASSERT_TRUE(tc.ok()) << tc.message();
+  const auto base_fwd = test::Errors(f->tc.ins.forward, f->truth, 0, 10);
+  const auto slip_fwd = test::Errors(tc->ins.forward, f->truth, 0, 10);
+  const double m0 = MaxHorizontal(base_fwd, t_slip, t_slip + 30);
+  const double m1 = MaxHorizontal(slip_fwd, t_slip, t_slip + 30);
+  const auto sm = test::Summarize(test::Errors(tc->ins.smoothed, f->truth, f->static_end_s, 10));
+  std::printf(
+      "%s +1 cycle on PRN %d from %.1f s (%zu observations): slips found by the innovation %llu "
+      "(without the slip %llu); largest horizontal error forward in the next 30 s %.3f m (without "
+      "%.3f m); TC + RTS %s\n",
+      f->preset.c_str(), prn, t_slip, slipped, (unsigned long long)tc->tc.slips_jump,
+      (unsigned long long)f->tc.tc.slips_jump, m1, m0, test::Describe(sm).c_str());
+  EXPECT_GE(tc->tc.slips_jump, f->tc.tc.slips_jump + 1);
+  EXPECT_LT(m1, m0 + 0.02);  // the 19 cm jump does not enter the position
+  EXPECT_LT(sm.pos_3d_rms_m, 0.03);
+}
+
 // A base file of another day (every epoch a day later): no base epoch within the tolerance of
 // the rover's: a clear message naming the base file and the spans.
 TEST(InsTc, BaseOfAnotherDayIsRefusedWithItsName) {

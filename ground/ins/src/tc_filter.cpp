@@ -365,8 +365,12 @@ void DdSource::UpdateNext(UpdateContext& ctx) {
       for (int k = 0; k < np; ++k) {
         const int prn = used_phase[static_cast<size_t>(k)];
         const Amb &ai = amb_[static_cast<size_t>(prn)], &ar = amb_[static_cast<size_t>(ref)];
+        // Converged: the DD ambiguity's variance (the SD ones stay large, only their
+        // differences are observed).
         const double lim = o_.slip_test_max_sigma_cycles * o_.slip_test_max_sigma_cycles;
-        if (Paa_(ai.col, ai.col) > lim || Paa_(ar.col, ar.col) > lim) continue;
+        const double var_dd =
+            Paa_(ai.col, ai.col) + Paa_(ar.col, ar.col) - 2 * Paa_(ai.col, ar.col);
+        if (var_dd > lim) continue;
         // The innovation variance of this row alone.
         Eigen::VectorXd h(kN + na);
         h.setZero();
