@@ -371,14 +371,14 @@ void DdSource::UpdateNext(UpdateContext& ctx) {
         const double var_dd =
             Paa_(ai.col, ai.col) + Paa_(ar.col, ar.col) - 2 * Paa_(ai.col, ar.col);
         if (var_dd > lim) continue;
-        // The innovation variance of this row alone.
-        Eigen::VectorXd h(kN + na);
-        h.setZero();
-        for (int q = 0; q < nx; ++q) h[xcols[static_cast<size_t>(q)]] = Hx(k, q);
-        h[kN + ai.col] = kLambda;
-        h[kN + ar.col] = -kLambda;
-        const Eigen::VectorXd hx = h.head<kN>(), ha = h.tail(na);
-        const double s = hx.dot(P * hx) + 2 * hx.dot(Pxa_ * ha) + ha.dot(Paa_ * ha) + R(k, k);
+        // The innovation variance of this row alone, from the columns it touches.
+        double s = R(k, k) + kLambda * kLambda * var_dd;
+        for (int p = 0; p < nx; ++p) {
+          const int xp = xcols[static_cast<size_t>(p)];
+          for (int q = 0; q < nx; ++q)
+            s += Hx(k, p) * Hx(k, q) * P(xp, xcols[static_cast<size_t>(q)]);
+          s += 2 * Hx(k, p) * kLambda * (Pxa_(xp, ai.col) - Pxa_(xp, ar.col));
+        }
         if (std::abs(y[k]) > o_.slip_gate_sigma * std::sqrt(std::max(s, 0.0)) &&
             std::abs(y[k]) > o_.slip_min_m)
           bad.push_back(prn);
