@@ -51,7 +51,8 @@ struct Flight {
   TcOptions tco;
   LcOptions lco;
   TcResult tc;
-  LcResult lc;
+  LcResult lc;  // LcOf()
+  bool lc_done = false;
   double static_end_s = 0;
   Eigen::Matrix3d accel_T;
 };
@@ -139,20 +140,28 @@ Flight* TheFlight() {
       return fl;
     }
     fl->tc = std::move(*tc);
-    // LC on our RTK of the same observations (as `dgkit gnss --mode kinematic`).
-    const auto sols =
-        gnss::SolveRtkAll(fl->rover.obs, fl->base, fl->base_r_e_m, fl->nav, gnss::RtkOptions{});
-    auto lc = RunLooselyCoupled(fl->imu, FixesFromRtk(sols), o);
-    if (!lc.ok()) {
-      fl->why = lc.message();
-      return fl;
-    }
-    fl->lc = std::move(*lc);
     fl->static_end_s = fl->truth.samples.front().t.seconds() + fl->tc.ins.stats.static_s;
     fl->ok = true;
     return fl;
   }();
   return f;
+}
+
+// LC beside it, on our RTK of the same observations (as `dgkit gnss --mode kinematic`); only the
+// tests that compare compute it (each test is its own process under ctest).
+const LcResult* LcOf(Flight* f) {
+  if (!f->lc_done) {
+    f->lc_done = true;
+    const auto sols =
+        gnss::SolveRtkAll(f->rover.obs, f->base, f->base_r_e_m, f->nav, gnss::RtkOptions{});
+    auto lc = RunLooselyCoupled(f->imu, FixesFromRtk(sols), f->lco);
+    if (!lc.ok()) {
+      ADD_FAILURE() << lc.message();
+      return nullptr;
+    }
+    f->lc = std::move(*lc);
+  }
+  return &f->lc;
 }
 
 void PrintStats(const Flight& f) {
@@ -185,6 +194,7 @@ double MaxHorizontal(const test::ErrorSeries& e, double t0, double t1) {
 TEST(InsTc, ForwardAndSmoothedAgainstTruth) {
   Flight* f = TheFlight();
   ASSERT_TRUE(f->ok) << f->why;
+  ASSERT_NE(LcOf(f), nullptr);
   PrintStats(*f);
   const auto tf = test::Summarize(test::Errors(f->tc.ins.forward, f->truth, f->static_end_s, 10));
   const auto ts = test::Summarize(test::Errors(f->tc.ins.smoothed, f->truth, f->static_end_s, 10));

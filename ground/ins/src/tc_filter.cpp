@@ -146,7 +146,6 @@ bool DdSource::JointUpdate(UpdateContext& ctx, const std::vector<int>& xcols,
   Mat& P = *ctx.P;
   const int na = static_cast<int>(col_prn_.size());
   const int n = kN + na;
-  const int m = static_cast<int>(y.size());
   const int nx = static_cast<int>(xcols.size());
   // Columns of the joint covariance that H touches: the INS columns xcols and the ambiguities.
   Eigen::MatrixXd Cx(n, nx);
@@ -154,7 +153,7 @@ bool DdSource::JointUpdate(UpdateContext& ctx, const std::vector<int>& xcols,
     Cx.col(c).head(kN) = P.col(xcols[static_cast<size_t>(c)]);
     if (na > 0) Cx.col(c).tail(na) = Pxa_.row(xcols[static_cast<size_t>(c)]).transpose();
   }
-  Eigen::MatrixXd PHt = Cx * Hx.transpose();  // n × m
+  Eigen::MatrixXd PHt = Cx * Hx.transpose();  // n × rows
   if (na > 0) {
     PHt.topRows(kN).noalias() += Pxa_ * Ha.transpose();
     PHt.bottomRows(na).noalias() += Paa_ * Ha.transpose();
@@ -165,7 +164,7 @@ bool DdSource::JointUpdate(UpdateContext& ctx, const std::vector<int>& xcols,
   S = 0.5 * (S + S.transpose());
   Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() != Eigen::Success) return false;
-  const Eigen::MatrixXd K = llt.solve(PHt.transpose()).transpose();  // n × m
+  const Eigen::MatrixXd K = llt.solve(PHt.transpose()).transpose();  // n × rows
   const Eigen::VectorXd dx = K * y;
   if (!dx.allFinite()) return false;
   P.noalias() -= K.topRows(kN) * PHt.topRows(kN).transpose();
@@ -177,7 +176,6 @@ bool DdSource::JointUpdate(UpdateContext& ctx, const std::vector<int>& xcols,
     for (int j = 0; j < na; ++j)
       amb_[static_cast<size_t>(col_prn_[static_cast<size_t>(j)])].value_cyc += dx[kN + j];
   }
-  (void)m;
   ctx.correct(dx.head<kN>());
   return true;
 }
@@ -205,9 +203,9 @@ void DdSource::UpdateNext(UpdateContext& ctx) {
 
   // The INS antenna at the current IMU sample: the linearisation point of the rover's residuals.
   NavState& ns = *ctx.ns;
-  const Eigen::Matrix3d Rb = ns.q_b_n.toRotationMatrix();
+  const Eigen::Matrix3d R_b_n = ns.q_b_n.toRotationMatrix();
   const Eigen::Matrix3d R_n_e = rot::RneFromLatLon(ns.lat_rad, ns.lon_rad);
-  const Eigen::Vector3d lever_n = Rb * (*ctx.lever);
+  const Eigen::Vector3d lever_n = R_b_n * (*ctx.lever);
   const Eigen::Vector3d r_lin_e =
       pos::FromGeodetic({ns.lat_rad, ns.lon_rad, ns.h_m}) + R_n_e * lever_n;
 
@@ -298,7 +296,7 @@ void DdSource::UpdateNext(UpdateContext& ctx) {
   Jant.middleCols(3, 3) = -R_n_e * rot::Skew(lever_n);
   int c = 6;
   if (io.estimate_lever_arm) {
-    Jant.middleCols(c, 3) = R_n_e * Rb;
+    Jant.middleCols(c, 3) = R_n_e * R_b_n;
     c += 3;
   }
   if (gm) Jant.middleCols(c, 3) = R_n_e;
