@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
@@ -96,6 +97,22 @@ TcInput InputOf(const Flight& f, const gnss::ObsData& rover) {
   return in;
 }
 
+// The flight's directory (dgsim output, the replayed log: ~150 MB) is removed after the tests
+// (DGKIT_TC_KEEP_DIR=1 keeps it).
+std::string g_flight_dir;
+class RemoveFlightDir : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const char* keep = std::getenv("DGKIT_TC_KEEP_DIR");
+    if (!g_flight_dir.empty() && !(keep && *keep == '1')) {
+      std::error_code ec;
+      std::filesystem::remove_all(g_flight_dir, ec);
+    }
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveFlightDir =
+    ::testing::AddGlobalTestEnvironment(new RemoveFlightDir);
+
 Flight* TheFlight() {
   static Flight* f = [] {
     auto* fl = new Flight;
@@ -103,6 +120,7 @@ Flight* TheFlight() {
     fl->preset = env && *env ? env : "UAV-ADIS-300";
     const char* seed = std::getenv("DGKIT_TC_SEED");
     fl->dir = test::TempDir("tc_" + fl->preset);
+    g_flight_dir = fl->dir;
     fl->sim = fl->dir + "/sim";
     if (test::Run(test::Dgsim() + " --preset " + fl->preset +
                   (seed && *seed ? std::string(" --seed ") + seed : std::string()) + " --out " +
@@ -217,9 +235,11 @@ TEST(InsTc, ForwardAndSmoothedAgainstTruth) {
   // reached is in docs/accuracy.md; asserted: the position bar, and regression guards at the
   // attitude reached (against b; the triad rotation no measurement sees is part of it,
   // docs/ins.md "What limits roll and pitch").
+  // Seeds 1-2: 0.5-0.7 cm, roll 0.012-0.013°, pitch 0.022-0.027°, heading 0.029-0.058°.
   if (f->preset == "UAV-ADIS-300") {
-    EXPECT_LT(ts.pos_3d_rms_m, 0.03);
-    EXPECT_LT(ts.roll_rms_deg, 0.04);
+    EXPECT_LT(ts.pos_3d_rms_m, 0.03);  // the bar
+    EXPECT_LT(ts.pos_3d_rms_m, 0.01);
+    EXPECT_LT(ts.roll_rms_deg, 0.02);
     EXPECT_LT(ts.pitch_rms_deg, 0.03);
     EXPECT_LT(ts.yaw_rms_deg, 0.07);
   }
