@@ -97,22 +97,6 @@ TcInput InputOf(const Flight& f, const gnss::ObsData& rover) {
   return in;
 }
 
-// The flight's directory (dgsim output, the replayed log: ~150 MB) is removed after the tests
-// (DGKIT_TC_KEEP_DIR=1 keeps it).
-std::string g_flight_dir;
-class RemoveFlightDir : public ::testing::Environment {
- public:
-  void TearDown() override {
-    const char* keep = std::getenv("DGKIT_TC_KEEP_DIR");
-    if (!g_flight_dir.empty() && !(keep && *keep == '1')) {
-      std::error_code ec;
-      std::filesystem::remove_all(g_flight_dir, ec);
-    }
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kRemoveFlightDir =
-    ::testing::AddGlobalTestEnvironment(new RemoveFlightDir);
-
 Flight* TheFlight() {
   static Flight* f = [] {
     auto* fl = new Flight;
@@ -120,7 +104,6 @@ Flight* TheFlight() {
     fl->preset = env && *env ? env : "UAV-ADIS-300";
     const char* seed = std::getenv("DGKIT_TC_SEED");
     fl->dir = test::TempDir("tc_" + fl->preset);
-    g_flight_dir = fl->dir;
     fl->sim = fl->dir + "/sim";
     if (test::Run(test::Dgsim() + " --preset " + fl->preset +
                   (seed && *seed ? std::string(" --seed ") + seed : std::string()) + " --out " +
