@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "scratch_dir.hpp"
 #include "test_paths.hpp"
 
 namespace dgsim::test {
@@ -27,12 +28,9 @@ inline std::string DgsimBinary() {
 
 // Per process: CTest runs each TEST in its own process, two at a time, so directories (and the
 // stderr file below) shared by name would be removed or overwritten under another test.
+// Removed at the end of the test program (tests/scratch_dir.hpp).
 inline std::string TempDir(const std::string& name) {
-  const auto p = std::filesystem::path(::testing::TempDir()) /
-                 ("dgsim_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p.string();
+  return dgkit::testing::ScratchDir("dgsim", name);
 }
 
 struct RunResult {

@@ -20,38 +20,14 @@
 #include "dgkit/ins/imu_text.hpp"
 #include "dgkit/pos/trajectory.hpp"
 #include "dgsim_triad_frame.hpp"
+#include "scratch_dir.hpp"
 #include "test_paths.hpp"
 
 namespace dgkit::ins::test {
 
-// The directories TempDir() made, removed when the test program ends (a flight's dgsim output
-// and log are ~150 MB; each gtest runs as its own ctest process). DGKIT_KEEP_TEST_DIRS=1 keeps
-// them for a look.
-class RemoveTempDirs : public ::testing::Environment {
- public:
-  static std::vector<std::string>& Dirs() {
-    static std::vector<std::string> dirs;
-    return dirs;
-  }
-  void TearDown() override {
-    const char* keep = std::getenv("DGKIT_KEEP_TEST_DIRS");
-    if (keep && *keep == '1') return;
-    std::error_code ec;
-    for (const std::string& d : Dirs()) std::filesystem::remove_all(d, ec);
-  }
-};
-
-inline ::testing::Environment* const kRemoveTempDirs =
-    ::testing::AddGlobalTestEnvironment(new RemoveTempDirs);
-
 // A fresh directory /tmp/ins_PID_NAME, removed at the end of the test program.
 inline std::string TempDir(const std::string& name) {
-  const auto p = std::filesystem::path(::testing::TempDir()) /
-                 ("ins_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  RemoveTempDirs::Dirs().push_back(p.string());
-  return p.string();
+  return dgkit::testing::ScratchDir("ins", name);
 }
 
 // Runs a shell command; returns its exit code (stderr to err_file when given).
