@@ -20,16 +20,14 @@
 #include "dgkit/ins/imu_text.hpp"
 #include "dgkit/pos/trajectory.hpp"
 #include "dgsim_triad_frame.hpp"
+#include "scratch_dir.hpp"
 #include "test_paths.hpp"
 
 namespace dgkit::ins::test {
 
+// A fresh directory /tmp/ins_PID_NAME, removed at the end of the test program.
 inline std::string TempDir(const std::string& name) {
-  const auto p = std::filesystem::path(::testing::TempDir()) /
-                 ("ins_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p.string();
+  return dgkit::testing::ScratchDir("ins", name);
 }
 
 // Runs a shell command; returns its exit code (stderr to err_file when given).
