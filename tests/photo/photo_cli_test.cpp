@@ -11,6 +11,7 @@
 #include "dgkit/photo/camera.hpp"
 #include "dgkit/photo/files.hpp"
 #include "photo_test_util.hpp"
+#include "scratch_dir.hpp"
 #include "test_paths.hpp"
 
 using dgkit::testing::RunCommand;
@@ -21,8 +22,10 @@ namespace {
 class PhotoCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::string(::testing::TempDir()) + "/photo_cli";
-    std::filesystem::create_directories(dir_);
+    // Per test and process: CTest runs two of these at a time, and a shared directory let one
+    // test's files overwrite the other's.
+    dir_ = dgkit::testing::ScratchDir(
+        "photo_cli", ::testing::UnitTest::GetInstance()->current_test_info()->name());
     const Camera cam = phototest::Canon5d();
     std::ofstream(dir_ + "/cam.toml") << CameraToToml(cam);
     blk_ = phototest::ConvergentBlock(cam, 10, 0.5, 5);
