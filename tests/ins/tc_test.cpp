@@ -71,21 +71,6 @@ Eigen::Vector3d BasePosition(const std::string& sim) {
   return {bx, by, bz};
 }
 
-std::vector<GnssFix> FixesFromRtk(const std::vector<gnss::PvtSolution>& sols) {
-  std::vector<GnssFix> out;
-  for (const auto& s : sols) {
-    if (s.quality == gnss::SolutionQuality::kSingle) continue;
-    GnssFix f;
-    f.t = s.t;
-    f.r_e_m = s.r_e_m;
-    f.cov_e_m2 = s.cov_r_e_m2;
-    f.q = static_cast<int>(s.quality);
-    if (!out.empty() && !(out.back().t < f.t)) continue;
-    out.push_back(f);
-  }
-  return out;
-}
-
 TcInput InputOf(const Flight& f, const gnss::ObsData& rover) {
   TcInput in;
   in.rover = &rover;
@@ -155,7 +140,7 @@ const LcResult* LcOf(Flight* f) {
     f->lc_done = true;
     const auto sols =
         gnss::SolveRtkAll(f->rover.obs, f->base, f->base_r_e_m, f->nav, gnss::RtkOptions{});
-    auto lc = RunLooselyCoupled(f->imu, FixesFromRtk(sols), f->lco);
+    auto lc = RunLooselyCoupled(f->imu, GnssFixesFromRtk(sols), f->lco);
     if (!lc.ok()) {
       ADD_FAILURE() << lc.message();
       return nullptr;
@@ -325,7 +310,7 @@ WindowResult RunWindow(const Flight& f, const std::set<int>& keep, double t0, do
   auto tc = RunTightlyCoupled(f.imu, InputOf(f, rover), f.tco);
   EXPECT_TRUE(tc.ok()) << tc.message();
   const auto sols = gnss::SolveRtkAll(rover, f.base, f.base_r_e_m, f.nav, gnss::RtkOptions{});
-  auto lc = RunLooselyCoupled(f.imu, FixesFromRtk(sols), f.lco);
+  auto lc = RunLooselyCoupled(f.imu, GnssFixesFromRtk(sols), f.lco);
   EXPECT_TRUE(lc.ok()) << lc.message();
   if (!tc.ok() || !lc.ok()) return w;
   w.tc_fwd_m = MaxHorizontal(test::Errors(tc->ins.forward, f.truth, 0, 10), t0, t1);

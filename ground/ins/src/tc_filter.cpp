@@ -478,18 +478,8 @@ Result<std::vector<GnssFix>> AlignmentFixes(const TcInput& in, const TcOptions& 
     for (size_t i = first; i < E.size() && Seconds(E[i].t, E[first].t) <= window_s; ++i)
       part.epochs.push_back(E[i]);
     const bool all = first + part.epochs.size() >= E.size();
-    const auto sols = gnss::SolveRtkAll(part, *in.base, in.base_r_e_m, *in.nav, o.align_rtk);
-    std::vector<GnssFix> fixes;
-    for (const auto& s : sols) {
-      if (s.quality == gnss::SolutionQuality::kSingle) continue;
-      GnssFix f;
-      f.t = s.t;
-      f.r_e_m = s.r_e_m;
-      f.cov_e_m2 = s.cov_r_e_m2;
-      f.q = static_cast<int>(s.quality);
-      if (!fixes.empty() && !(fixes.back().t < f.t)) continue;
-      fixes.push_back(f);
-    }
+    const std::vector<GnssFix> fixes =
+        GnssFixesFromRtk(gnss::SolveRtkAll(part, *in.base, in.base_r_e_m, *in.nav, o.align_rtk));
     // Moving faster than 3 m/s over a second, and align_after_motion_s after it.
     bool moved = false;
     for (size_t i = 0; i + 1 < fixes.size() && !moved; ++i) {
@@ -560,6 +550,21 @@ Result<TcResult> RunTightlyCoupled(const io::ImuSeries& imu, const TcInput& in, 
   if (!r.ok()) return r.status();
   res.ins = std::move(*r);
   return res;
+}
+
+std::vector<GnssFix> GnssFixesFromRtk(const std::vector<gnss::PvtSolution>& solutions) {
+  std::vector<GnssFix> out;
+  for (const auto& s : solutions) {
+    if (s.quality == gnss::SolutionQuality::kSingle) continue;
+    GnssFix f;
+    f.t = s.t;
+    f.r_e_m = s.r_e_m;
+    f.cov_e_m2 = s.cov_r_e_m2;
+    f.q = static_cast<int>(s.quality);
+    if (!out.empty() && !(out.back().t < f.t)) continue;
+    out.push_back(f);
+  }
+  return out;
 }
 
 }  // namespace dgkit::ins

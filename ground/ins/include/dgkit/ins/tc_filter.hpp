@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -92,6 +93,10 @@ struct TcResult {
   LcResult ins;  // trajectories and the INS statistics (gnss_used: DD epochs used)
   TcStats tc;
 };
+
+// The RTK solutions as LC position measurements: fixed, float and DGPS ones (single point left
+// out), in strictly increasing time (a repeated epoch is dropped).
+std::vector<GnssFix> GnssFixesFromRtk(const std::vector<gnss::PvtSolution>& solutions);
 
 // Errors name the input: no overlap of rover, base and IMU (a base file from another day), no
 // navigation data, no alignment.
